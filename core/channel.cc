@@ -1,0 +1,71 @@
+#include "core/channel.h"
+
+#include <cmath>
+#include <complex>
+#include <limits>
+
+namespace bisac {
+
+ChannelModel::ChannelModel(const Scenario& s)
+    : altitude1_m_(s.altitude1_m),
+      num_tx_antennas_(s.num_tx_antennas),
+      tx_power_w_(DbmToWatt(s.tx_power_dbm)),
+      comm_noise_w_(DbmToWatt(s.comm_noise_dbm)),
+      beta0_(DbToLinear(s.beta0_db)),
+      alpha_(s.path_loss_exponent),
+      nlos_(s.nlos_factor),
+      e1_(s.los_e1),
+      e2_(s.los_e2),
+      los_angle_(s.los_angle) {}
+
+double ChannelModel::LosAngleDeg(double d1_m) const {
+  // H1/d1 <= 1 always; clamp against rounding.
+  const double ratio = std::min(1.0, altitude1_m_ / d1_m);
+  const double rad =
+      los_angle_ == LosAngle::kElevation ? std::asin(ratio) : std::acos(ratio);
+  return rad * (180.0 / M_PI);
+}
+
+double ChannelModel::LosProbability(double d1_m) const {
+  const double theta = LosAngleDeg(d1_m);
+  return 1.0 / (1.0 + e1_ * std::exp(-e2_ * (theta - e1_)));
+}
+
+double ChannelModel::BetaD(double d1_m) const {
+  const double p = LosProbability(d1_m);
+  return beta0_ * (p + (1.0 - p) * nlos_);
+}
+
+double ChannelModel::Gain(double d1_m) const {
+  return BetaD(d1_m) * std::pow(d1_m, -alpha_);
+}
+
+CVec ChannelModel::Vector(const Vec2& u, const Vec2& q1) const {
+  const double d1 = SlantRange(q1, u, altitude1_m_);
+  const double amplitude = std::sqrt(Gain(d1) / num_tx_antennas_);
+  const double cos_theta = altitude1_m_ / d1;
+  CVec h(num_tx_antennas_);
+  for (int k = 0; k < num_tx_antennas_; ++k) {
+    h[k] = std::polar(amplitude, M_PI * k * cos_theta);
+  }
+  return h;
+}
+
+double ChannelModel::Snr(const CVec& h, const CVec& f) const {
+  return tx_power_w_ * std::norm(h.dot(f)) / comm_noise_w_;  // h.dot(f) = h^H f
+}
+
+CVec Beamformer(const CVec& h_hat) {
+  const double n = h_hat.norm();
+  if (n > 0.0) return h_hat / n;
+  CVec f = CVec::Zero(h_hat.size());
+  if (f.size() > 0) f[0] = 1.0;
+  return f;
+}
+
+double ToDb(double linear) {
+  if (linear <= 0.0) return -std::numeric_limits<double>::infinity();
+  return 10.0 * std::log10(linear);
+}
+
+}  // namespace bisac

@@ -1,0 +1,66 @@
+// Fisher information and Cramer-Rao bound of the target location (SPEC
+// section 2; the letter's eq. 19-22, and eq. 24-27 at the predicted location).
+//
+//   P = sum_m w_m r_m r_m^T,   r_m = u - q_m,   w_m = 1 / (c^2 sigma_tau,m^2 d_m^2)
+//   CRB(u; q1, q2) = trace(P^-1) = (Pa + Pb) / (Pa Pb - Pc^2)          [m^2]
+//
+// With c^2 sigma_tau,m^2 = d_m^4 / kappa (measurement.h), w_m = kappa / d_m^6.
+// The determinant is evaluated in its Cauchy-Binet form
+// Pa Pb - Pc^2 = w1 w2 (r1 x r2)^2, exact where the subtraction would cancel
+// (collinear geometries). Erratum E11: the information carried by the
+// distance-dependent variance (Slepian-Bangs term) is ignored, as the letter does.
+#ifndef BISAC_CORE_CRB_H_
+#define BISAC_CORE_CRB_H_
+
+#include <Eigen/Core>
+
+#include "core/geometry.h"
+#include "core/measurement.h"
+#include "core/scenario.h"
+
+namespace bisac {
+
+// The three distinct entries of the 2x2 FIM (eq. 20-22).
+struct Fim2 {
+  double pa = 0.0;  // eta1^T P eta1 [1/m^2]
+  double pb = 0.0;  // eta2^T P eta2 [1/m^2]
+  double pc = 0.0;  // eta1^T P eta2 [1/m^2]
+  Mat2 Matrix() const {
+    Mat2 p;
+    p << pa, pc, pc, pb;
+    return p;
+  }
+};
+
+class CrbModel {
+ public:
+  explicit CrbModel(const Scenario& s);
+
+  // w_m = 1 / (c^2 sigma_tau,m^2 d_m^2) [1/m^4] for UAV m (0 or 1) at
+  // horizontal offset r = u - q_m.
+  double Weight(int m, const Vec2& r) const;
+
+  // eq. 20-22 at target u (true or predicted).
+  Fim2 Fim(const Vec2& u, const UavPair& q) const;
+
+  // eq. 19: CRB [m^2]; +infinity where the FIM is singular (a UAV above the
+  // target, or both UAVs on one line through it). With J_crb_q1 / J_crb_q2,
+  // the analytic gradient with respect to each UAV position [m^2/m] (what the
+  // SCA linearizes, eq. 28); both are NaN where the CRB is infinite.
+  double Crb(const Vec2& u, const UavPair& q, Vec2* J_crb_q1 = nullptr,
+             Vec2* J_crb_q2 = nullptr) const;
+
+  double kappa() const { return kappa_; }
+
+ private:
+  double h1_sq_;
+  double h2_sq_;
+  double kappa_;
+};
+
+// trace(P^-1) of a general 2x2 FIM; +infinity when det <= 0.
+double CrbOfFim(const Fim2& fim);
+
+}  // namespace bisac
+
+#endif  // BISAC_CORE_CRB_H_

@@ -1,0 +1,174 @@
+#include "core/robust_snr.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+
+namespace bisac {
+
+SnrRequirement MakeSnrRequirement(const ChannelModel& channel,
+                                  double gamma_c_db) {
+  SnrRequirement r;
+  r.gamma_c = DbToLinear(gamma_c_db);
+  r.pt_w = channel.tx_power_w();
+  r.noise_w = channel.comm_noise_w();
+  return r;
+}
+
+double WorstCaseSnr(double h_hat_norm, double eps, double pt_w, double noise_w) {
+  const double a = std::max(h_hat_norm - eps, 0.0);
+  return pt_w * a * a / noise_w;
+}
+
+bool RobustSnrClosedForm(double h_hat_norm, double eps,
+                         const SnrRequirement& req) {
+  return h_hat_norm >= eps + std::sqrt(req.RequiredWorstGain());
+}
+
+namespace {
+
+// Smallest eigenvalue of the scaled LMI matrix at multiplier mu.
+double LmiMinEigenvalue(const CVec& f, const CVec& h_scaled, double eps_scaled,
+                        double t_scaled, double mu) {
+  const int n = static_cast<int>(f.size());
+  Eigen::MatrixXcd m(n + 1, n + 1);
+  const Eigen::MatrixXcd ff = f * f.adjoint();  // F
+  const CVec fh = ff * h_scaled;                // F h_hat
+  m.topLeftCorner(n, n) = ff;
+  m.topLeftCorner(n, n).diagonal().array() += mu;
+  m.topRightCorner(n, 1) = fh;
+  m.bottomLeftCorner(1, n) = fh.adjoint();
+  m(n, n) = h_scaled.dot(fh).real() - t_scaled - mu * eps_scaled * eps_scaled;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> es(m, Eigen::EigenvaluesOnly);
+  return es.eigenvalues()(0);
+}
+
+}  // namespace
+
+LmiResult RobustSnrLmi(const CVec& h_hat, double eps, const SnrRequirement& req,
+                       double tolerance) {
+  const double t = req.RequiredWorstGain();
+  const double h_norm = h_hat.norm();
+  const double s = std::max({h_norm, eps, std::sqrt(t)});
+  LmiResult res;
+  if (!(s > 0.0)) {  // h = 0, eps = 0, t = 0: the trivial 0 >= 0
+    res.feasible = true;
+    return res;
+  }
+  const CVec f = Beamformer(h_hat);
+  const CVec h_scaled = h_hat / s;
+  const double eps_scaled = eps / s;
+  const double t_scaled = t / (s * s);
+  auto eval = [&](double mu) {
+    ++res.evaluations;
+    return LmiMinEigenvalue(f, h_scaled, eps_scaled, t_scaled, mu);
+  };
+  // Golden-section search on z = log(mu).
+  const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
+  double lo = -60.0, hi = 60.0;
+  double z1 = hi - phi * (hi - lo), z2 = lo + phi * (hi - lo);
+  double f1 = eval(std::exp(z1)), f2 = eval(std::exp(z2));
+  for (int i = 0; i < 110; ++i) {
+    if (f1 < f2) {
+      lo = z1;
+      z1 = z2;
+      f1 = f2;
+      z2 = lo + phi * (hi - lo);
+      f2 = eval(std::exp(z2));
+    } else {
+      hi = z2;
+      z2 = z1;
+      f2 = f1;
+      z1 = hi - phi * (hi - lo);
+      f1 = eval(std::exp(z1));
+    }
+  }
+  res.mu = f1 >= f2 ? std::exp(z1) : std::exp(z2);
+  res.min_eigenvalue = std::max(f1, f2);
+  const double at_zero = eval(0.0);
+  if (at_zero > res.min_eigenvalue) {
+    res.mu = 0.0;
+    res.min_eigenvalue = at_zero;
+  }
+  res.feasible = res.min_eigenvalue >= -tolerance;
+  return res;
+}
+
+RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
+                             double eps, const SnrRequirement& req) {
+  RobustDisc disc;
+  const double a = eps + std::sqrt(req.RequiredWorstGain());
+  disc.required_gain = a * a;
+  const double h1 = channel.altitude1_m();
+  auto r_of_d = [h1](double d) {
+    return std::sqrt(std::max(d * d - h1 * h1, 0.0));
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!(disc.required_gain > 0.0)) {
+    disc.r_max_m = inf;
+    disc.d_max_m = inf;
+    return disc;
+  }
+  auto feasible = [&](double d) { return channel.Gain(d) >= disc.required_gain; };
+  // Bisection on [lo, hi] with feasible(lo) and !feasible(hi).
+  auto bisect = [&](double lo, double hi) {
+    for (int i = 0; i < 200 && hi - lo > 1e-13 * hi; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (feasible(mid) ? lo : hi) = mid;
+    }
+    return lo;
+  };
+  if (los_angle == LosAngle::kElevation) {
+    // beta_d and d^-alpha both decrease in d: the set is [H1, d_max].
+    if (!feasible(h1)) {
+      disc.reachable = false;
+      return disc;
+    }
+    double hi = 2.0 * h1;
+    while (feasible(hi)) {
+      hi *= 2.0;
+      if (!std::isfinite(hi)) {
+        disc.r_max_m = inf;
+        disc.d_max_m = inf;
+        return disc;
+      }
+    }
+    disc.d_max_m = bisect(h1, hi);
+    disc.r_max_m = r_of_d(disc.d_max_m);
+    return disc;
+  }
+  // General case: scan a log grid.
+  constexpr int kGrid = 4096;
+  const double log_lo = std::log(h1), log_hi = std::log(1e4 * h1);
+  int last = -1;
+  bool gap = false;
+  for (int i = 0; i < kGrid; ++i) {
+    const double d = std::exp(log_lo + (log_hi - log_lo) * i / (kGrid - 1));
+    if (feasible(d)) {
+      if (last != i - 1 && last >= 0) gap = true;
+      if (last < 0 && i > 0) gap = true;
+      last = i;
+    }
+  }
+  if (last < 0) {
+    disc.reachable = false;
+    disc.is_disc = false;
+    return disc;
+  }
+  disc.is_disc = !gap;
+  const double d_last =
+      std::exp(log_lo + (log_hi - log_lo) * last / (kGrid - 1));
+  if (last == kGrid - 1) {
+    disc.d_max_m = d_last;  // feasible up to the end of the grid
+  } else {
+    const double d_next =
+        std::exp(log_lo + (log_hi - log_lo) * (last + 1) / (kGrid - 1));
+    disc.d_max_m = bisect(d_last, d_next);
+  }
+  disc.r_max_m = r_of_d(disc.d_max_m);
+  return disc;
+}
+
+}  // namespace bisac

@@ -1,0 +1,130 @@
+// Scenario: every parameter of the model contract (SPEC.md section 1, the
+// "paper" scenario) with its default, unit and source, plus the switches the
+// contract names. A plain value type: copy it, change a field, call IsValid.
+#ifndef BISAC_CORE_SCENARIO_H_
+#define BISAC_CORE_SCENARIO_H_
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "core/geometry.h"
+
+namespace bisac {
+
+// SPEC section 2 / erratum E1: which angle feeds the LoS S-curve.
+enum class LosAngle {
+  kElevation,  // (180/pi) asin(H/d): the contract's default.
+  kLetter,     // (180/pi) acos(H/d): the letter's literal form.
+};
+
+// SPEC section 3: how the channel-error bound eps_n is obtained.
+enum class ChannelErrorBound {
+  kPsi,      // eps = psi |M[n|n-1]|_F (the letter, after eq. 16).
+  kPerSlot,  // eps_n = p-quantile of |dh| for u ~ N(u_hat, M_pos).
+};
+
+// SPEC section 5: the convex surrogate of the CRB inside SCA.
+enum class ScaSurrogate {
+  kLetter,    // first-order expansion of eq. 28 alone.
+  kProximal,  // the same plus (tau_k/2)|q - q^k|^2 (default).
+};
+
+// SPEC section 2: the tracker.
+enum class Tracker {
+  kEkf,   // eq. 11-15.
+  kIekf,  // iterated EKF (beyond the letter).
+};
+
+std::string_view ToString(LosAngle v);
+std::string_view ToString(ChannelErrorBound v);
+std::string_view ToString(ScaSurrogate v);
+std::string_view ToString(Tracker v);
+// Parse the names printed by ToString; false on an unknown name.
+bool FromString(std::string_view s, LosAngle* v);
+bool FromString(std::string_view s, ChannelErrorBound* v);
+bool FromString(std::string_view s, ScaSurrogate* v);
+bool FromString(std::string_view s, Tracker* v);
+
+struct Scenario {
+  // --- Time (letter) ---
+  double slot_s = 0.5;   // Delta T, slot duration [s].
+  int num_slots = 30;    // N, slots per episode (T = N Delta T = 15 s).
+
+  // --- Platforms (letter) ---
+  double altitude1_m = 50.0;  // H1, UAV-1 (transmitter) altitude [m].
+  double altitude2_m = 50.0;  // H2, UAV-2 (receiver) altitude [m].
+  int num_tx_antennas = 16;   // Nt, vertical ULA, lambda/2 spacing.
+  int num_rx_antennas = 16;   // Nr, vertical ULA, lambda/2 spacing.
+
+  // --- Powers and noise ---
+  double tx_power_dbm = 40.0;          // Pt [dBm] (10 W), letter.
+  double comm_noise_dbm = -110.0;      // sigma_c^2 [dBm], letter.
+  double radar_noise_dbm = -110.0;     // sigma_r^2 [dBm], letter.
+
+  // --- Channel (SPEC section 2) ---
+  double beta0_db = -60.0;        // beta_0, channel gain at 1 m [dB], letter.
+  double path_loss_exponent = 2.76;  // alpha, chosen (A2G models).
+  double nlos_factor = 0.2;       // eps_NLoS, NLoS attenuation, chosen.
+  double los_e1 = 25.0;           // e1, LoS S-curve parameter, letter.
+  double los_e2 = 0.112;          // e2, LoS S-curve parameter, letter.
+  LosAngle los_angle = LosAngle::kElevation;  // erratum E1.
+
+  // --- Radar (eq. 8; errata E2, E9) ---
+  double matched_filter_gain = 10.0;  // G, letter.
+  double a_tau = 1.2e-7;              // a_tau, delay-noise constant, letter.
+  double reflection_power = 1e-6;     // |xi|^2 (-60 dB), chosen.
+  double speed_of_light_mps = 299792458.0;  // c [m/s].
+
+  // --- Target motion (eq. 1-4; erratum E6: variances) ---
+  double process_var_x_m2 = 1.0;       // sigma_x^2 [m^2], letter.
+  double process_var_y_m2 = 1.0;       // sigma_y^2 [m^2], letter.
+  double process_var_vx_m2ps2 = 0.5;   // sigma_vx^2 [m^2/s^2], letter.
+  double process_var_vy_m2ps2 = 0.5;   // sigma_vy^2 [m^2/s^2], letter.
+  Vec2 target_start_m{100.0, 100.0};   // u[1] [m], letter.
+  double target_speed_mps = 10.0;      // |v[1]| [m/s], letter.
+  double target_heading_deg = 45.0;    // heading of v[1] from +x [deg], chosen.
+
+  // --- EKF start (chosen): x_hat[1] = true x[1], M[1] = diag(...) ---
+  double init_var_pos_m2 = 1.0;        // M[1] position variances [m^2].
+  double init_var_vel_m2ps2 = 0.5;     // M[1] velocity variances [m^2/s^2].
+  Tracker tracker = Tracker::kEkf;     // SPEC section 2.
+  int iekf_iterations = 5;             // IEKF cap, SPEC section 2.
+  double iekf_step_tol_m = 1e-9;       // IEKF stop on step norm [m].
+
+  // --- UAVs (letter) ---
+  Vec2 uav1_start_m{140.0, 100.0};  // q1[1] [m].
+  Vec2 uav2_start_m{120.0, 200.0};  // q2[1] [m].
+  double min_separation_m = 40.0;   // d_min [m].
+  double max_speed_mps = 20.0;      // V_max [m/s].
+  Vec2 uav2_fixed1_m{180.0, 370.0};  // q2^f1, semi-dynamic [m].
+  Vec2 uav2_fixed2_m{240.0, 450.0};  // q2^f2, semi-dynamic [m].
+
+  // --- Communication requirement ---
+  // gamma_c [dB]; nullopt is "off" (the letter's gamma_c = 0): no SNR
+  // constraint. 25 dB: letter.
+  std::optional<double> snr_threshold_db = 25.0;
+
+  // --- Channel-error bound (SPEC section 3) ---
+  double confidence_p = 0.95;  // p, chosen.
+  double psi = 3e-7;           // psi; calibrated (bisac calibrate-psi).
+  ChannelErrorBound channel_error_bound = ChannelErrorBound::kPsi;
+
+  // --- SCA (SPEC section 5) ---
+  int sca_max_iterations = 20;       // k_max, chosen.
+  double sca_rel_tolerance = 1e-4;   // eta, chosen.
+  ScaSurrogate sca_surrogate = ScaSurrogate::kProximal;
+
+  // Returns true when the scenario can be simulated. Otherwise, when why is
+  // not null, sets it to one line naming the field, its value and what is
+  // allowed, e.g. "num_slots = 1: must be an integer >= 2".
+  bool IsValid(std::string* why) const;
+};
+
+// Derived quantities in linear units (W, linear gains), computed once.
+double DbmToWatt(double dbm);
+double DbToLinear(double db);
+
+}  // namespace bisac
+
+#endif  // BISAC_CORE_SCENARIO_H_
