@@ -1,0 +1,130 @@
+// Microbenchmarks of the system model (core/): CRB and its gradient, EKF
+// predict and update, and the robust-SNR test (LMI search against the closed form).
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "core/channel.h"
+#include "core/crb.h"
+#include "core/ekf.h"
+#include "core/random.h"
+#include "core/robust_snr.h"
+#include "core/scenario.h"
+
+namespace bisac {
+namespace {
+
+// A fixed set of random geometries around the default start.
+struct Geometries {
+  std::vector<Vec2> u, q1, q2;
+  explicit Geometries(int n) {
+    const RandomStream rs(7, 0);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector4d a = rs.Uniforms4(RandomPurpose::kTest, i, 0);
+      const Eigen::Vector4d b = rs.Uniforms4(RandomPurpose::kTest, i, 1);
+      u.emplace_back(100 + 50 * a[0], 100 + 50 * a[1]);
+      q1.emplace_back(60 + 150 * a[2], 60 + 150 * a[3]);
+      q2.emplace_back(60 + 150 * b[0], 160 + 150 * b[1]);
+    }
+  }
+};
+
+void BM_CrbValue(benchmark::State& state) {
+  const Scenario s;
+  const CrbModel crb(s);
+  const Geometries g(256);
+  int i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(crb.Crb(g.u[i], {g.q1[i], g.q2[i]}));
+    i = (i + 1) & 255;
+  }
+}
+BENCHMARK(BM_CrbValue);
+
+void BM_CrbValueAndGradient(benchmark::State& state) {
+  const Scenario s;
+  const CrbModel crb(s);
+  const Geometries g(256);
+  Vec2 j1, j2;
+  int i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(crb.Crb(g.u[i], {g.q1[i], g.q2[i]}, &j1, &j2));
+    benchmark::DoNotOptimize(j1);
+    benchmark::DoNotOptimize(j2);
+    i = (i + 1) & 255;
+  }
+}
+BENCHMARK(BM_CrbValueAndGradient);
+
+void BM_EkfPredict(benchmark::State& state) {
+  const Scenario s;
+  const Ekf ekf(s);
+  Belief b{ekf.motion().InitialState(), ekf.motion().InitialCov()};
+  for (auto _ : state) {
+    Belief p = ekf.Predict(b);
+    benchmark::DoNotOptimize(p);
+  }
+}
+BENCHMARK(BM_EkfPredict);
+
+void EkfUpdate(benchmark::State& state, Tracker tracker) {
+  Scenario s;
+  s.tracker = tracker;
+  const Ekf ekf(s);
+  const Belief pred = ekf.Predict({ekf.motion().InitialState(), ekf.motion().InitialCov()});
+  const UavPair q{s.uav1_start_m, s.uav2_start_m};
+  const Meas y = ekf.measurement().Ranges_m(pred.mean, q) + Meas(0.3, -0.2);
+  for (auto _ : state) {
+    Belief post = ekf.Update(pred, y, q);
+    benchmark::DoNotOptimize(post);
+  }
+}
+void BM_EkfUpdate(benchmark::State& state) { EkfUpdate(state, Tracker::kEkf); }
+void BM_IekfUpdate(benchmark::State& state) { EkfUpdate(state, Tracker::kIekf); }
+BENCHMARK(BM_EkfUpdate);
+BENCHMARK(BM_IekfUpdate);
+
+// The robust-SNR test at the default start: LMI search against the closed form.
+struct SnrCase {
+  CVec h_hat;
+  double eps;
+  SnrRequirement req;
+  SnrCase() {
+    const Scenario s;
+    const ChannelModel ch(s);
+    h_hat = ch.Vector(s.target_start_m, s.uav1_start_m);
+    eps = 0.2 * h_hat.norm();
+    req = MakeSnrRequirement(ch, 25.0);
+  }
+};
+
+void BM_RobustSnrLmi(benchmark::State& state) {
+  const SnrCase c;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(RobustSnrLmi(c.h_hat, c.eps, c.req));
+  }
+}
+BENCHMARK(BM_RobustSnrLmi)->Unit(benchmark::kMicrosecond);
+
+void BM_RobustSnrClosedForm(benchmark::State& state) {
+  const SnrCase c;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(RobustSnrClosedForm(c.h_hat.norm(), c.eps, c.req));
+  }
+}
+BENCHMARK(BM_RobustSnrClosedForm);
+
+void BM_RobustDisc(benchmark::State& state) {
+  const Scenario s;
+  const ChannelModel ch(s);
+  const SnrCase c;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ComputeRobustDisc(ch, s.los_angle, c.eps, c.req));
+  }
+}
+BENCHMARK(BM_RobustDisc);
+
+}  // namespace
+}  // namespace bisac
+
+BENCHMARK_MAIN();
