@@ -29,7 +29,14 @@ bool RobustSnrClosedForm(double h_hat_norm, double eps,
 
 namespace {
 
-// Smallest eigenvalue of the scaled LMI matrix at multiplier mu.
+// Smallest eigenvalue of the scaled LMI matrix at multiplier mu, minus a bound
+// on its rounding error: a guaranteed lower bound. The Hermitian eigensolver is
+// backward stable, so the computed eigenvalues err by at most a small multiple
+// of eps ||M||_2 <= eps ||M||_F; (n + 1) eps ||M||_F is used. Without the bound,
+// at large mu (the search goes up to e^60, and with eps = 0 the supremum is at
+// mu -> infinity) the rounding ~eps mu swamps the true smallest eigenvalue and
+// clearly infeasible cases came out feasible. The bound keeps the objective
+// concave in mu (lambda_min of an affine matrix is concave, ||M(mu)||_F convex).
 double LmiMinEigenvalue(const CVec& f, const CVec& h_scaled, double eps_scaled,
                         double t_scaled, double mu) {
   const int n = static_cast<int>(f.size());
@@ -42,7 +49,9 @@ double LmiMinEigenvalue(const CVec& f, const CVec& h_scaled, double eps_scaled,
   m.bottomLeftCorner(1, n) = fh.adjoint();
   m(n, n) = h_scaled.dot(fh).real() - t_scaled - mu * eps_scaled * eps_scaled;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> es(m, Eigen::EigenvaluesOnly);
-  return es.eigenvalues()(0);
+  const double rounding =
+      (n + 1) * std::numeric_limits<double>::epsilon() * m.norm();
+  return es.eigenvalues()(0) - rounding;
 }
 
 }  // namespace

@@ -151,7 +151,7 @@ bool Scenario::IsValid(std::string* why) const {
   c.OpenUnit("confidence_p", confidence_p);
   c.NonNegative("psi", psi);
   c.AtLeast("sca_max_iterations", sca_max_iterations, 1);
-  c.Positive("sca_rel_tolerance", sca_rel_tolerance);
+  c.OpenUnit("sca_rel_tolerance", sca_rel_tolerance);  // eta in (0, 1), as ScaOptions
   if (c.ok() && (uav1_start_m - uav2_start_m).norm() < min_separation_m) {
     c.Fail("uav1_start_m", "(" + Fmt(uav1_start_m.x()) + ", " +
                                Fmt(uav1_start_m.y()) + ")",

@@ -1,0 +1,270 @@
+// Tests of the Fisher information and CRB (SPEC section 2, eq. 19-22): the
+// closed form against an Eigen inverse of the FIM and of the information
+// E^T R^-1 E of the delay measurement, the analytic gradient against central
+// differences, a hand-worked value, and the single-UAV sensing optimum.
+#include "core/crb.h"
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "core/geometry.h"
+#include "core/measurement.h"
+#include "core/scenario.h"
+
+namespace bisac {
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+struct Geometry {
+  Vec2 u;
+  UavPair q;
+  double ell = 0.0;  // smallest length scale of the CRB at this geometry [m]
+};
+
+// A random geometry in a 400 m box, away from the singular set (a UAV above
+// the target, or the target on the line through both UAVs): the angle between
+// r1 = u - q1 and r2 = u - q2 has |sin| >= 0.1, and each UAV is >= 5 m from the
+// line through u along the other leg. ell = min(H, |r1| sin, |r2| sin) is the
+// length over which the CRB changes by O(1) relative: cross(r1, r2) changes by
+// |r_other| per metre of q_m, i.e. relatively by 1 / (|r_m| sin); d_m^6 and
+// rho_m^2 change relatively on the scales d_m / 6 >= H / 6 and |r_m| / 2.
+Geometry RandomGeometry(std::mt19937_64& rng, double altitude) {
+  std::uniform_real_distribution<double> pos(0.0, 400.0);
+  while (true) {
+    Geometry g;
+    g.u = Vec2(pos(rng), pos(rng));
+    g.q.q1 = Vec2(pos(rng), pos(rng));
+    g.q.q2 = Vec2(pos(rng), pos(rng));
+    const Vec2 r1 = g.u - g.q.q1, r2 = g.u - g.q.q2;
+    const double sin_angle = std::abs(Cross(r1, r2)) / (r1.norm() * r2.norm());
+    if (!(sin_angle >= 0.1)) continue;
+    const double l1 = r1.norm() * sin_angle, l2 = r2.norm() * sin_angle;
+    if (l1 < 5.0 || l2 < 5.0) continue;
+    g.ell = std::min({altitude / 6.0, l1, l2});
+    return g;
+  }
+}
+
+TEST(CrbGradient, MatchesCentralDifferenceOn200Geometries) {
+  // Step h = 1e-5 ell. Error of the central difference D(h) of f = CRB:
+  //  * truncation c h^2 + O(h^4), c = f'''/6. Estimated from the same data by
+  //    D(2h) - D(h) = 3 c h^2 + O(h^4): |trunc| ~ |D(2h) - D(h)| / 3; we
+  //    allow twice that (the O(h^4) remainder and the rounding inside the
+  //    estimate itself).
+  //  * rounding: the CRB is computed to relative accuracy delta_f; the only
+  //    cancellation is in cross = r1x r2y - r1y r2x, relative error
+  //    <= eps |r1||r2| / |cross| <= 10 eps (|sin| >= 0.1), doubled in 1/cross^2;
+  //    the ~30 other operations add <= 30 eps: delta_f = 64 eps is generous.
+  //    D(h) then errs by <= delta_f f / h (two evaluations, over 2h).
+  //  tol = 2 |D(2h) - D(h)| / 3 + 2 delta_f f / h.
+  // With h = 1e-5 ell the rounding part is 2 * 64 * 2.2e-16 / 1e-5 = 2.8e-9 of
+  // the natural gradient scale f / ell, and the truncation (f''' ~ K f / ell^3,
+  // K ~ 1e2) ~ 1e-8 f / ell. We also assert tol <= 1e-6 f / ell so the test
+  // cannot become vacuous: a wrong gradient term is O(f / ell).
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(424242);
+  const double delta_f = 64.0 * kEps;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+    Vec2 j1, j2;
+    const double f = model.Crb(g.u, g.q, &j1, &j2);
+    ASSERT_TRUE(std::isfinite(f));
+    const double h = 1e-5 * g.ell;
+    for (int m = 0; m < 2; ++m) {
+      for (int k = 0; k < 2; ++k) {
+        auto diff = [&](double step) {
+          UavPair qp = g.q, qm = g.q;
+          Vec2& p = m == 0 ? qp.q1 : qp.q2;
+          Vec2& n = m == 0 ? qm.q1 : qm.q2;
+          p[k] += step;
+          n[k] -= step;
+          return (model.Crb(g.u, qp) - model.Crb(g.u, qm)) / (p[k] - n[k]);
+        };
+        const double d1 = diff(h);
+        const double d2 = diff(2.0 * h);
+        const double tol = 2.0 * std::abs(d2 - d1) / 3.0 + 2.0 * delta_f * f / h;
+        ASSERT_LE(tol, 1e-6 * f / g.ell) << "trial " << trial;
+        const double analytic = m == 0 ? j1[k] : j2[k];
+        EXPECT_NEAR(analytic, d1, tol)
+            << "trial " << trial << " dCRB/dq" << (m + 1) << "[" << k << "], f = " << f
+            << ", ell = " << g.ell;
+      }
+    }
+  }
+}
+
+TEST(CrbClosedForm, EqualsEigenTraceOfInverseFim) {
+  // CRB = trace(P^-1) with P from Fim(), inverted by Eigen (det by
+  // subtraction). The Eigen route loses accuracy to the cancellation in
+  // det = pa pb - pc^2: relative error <= ~4 eps (pa pb + pc^2) / det from the
+  // subtraction and the rounded entries, plus a few eps in the remaining
+  // operations. tol_rel = 16 eps ((pa pb + pc^2) / det + 1).
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(99);
+  for (int trial = 0; trial < 500; ++trial) {
+    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+    const Fim2 fim = model.Fim(g.u, g.q);
+    const Mat2 p = fim.Matrix();
+    ASSERT_EQ(p(0, 1), p(1, 0));
+    const double det = p.determinant();
+    const double tol_rel = 16.0 * kEps * ((fim.pa * fim.pb + fim.pc * fim.pc) / det + 1.0);
+    const double crb = model.Crb(g.u, g.q);
+    const double eigen_crb = p.inverse().trace();
+    EXPECT_NEAR(crb, eigen_crb, tol_rel * crb) << "trial " << trial;
+    EXPECT_NEAR(CrbOfFim(fim), eigen_crb, tol_rel * crb) << "trial " << trial;
+    // FIM entries from the definition P = sum_m w_m r_m r_m^T.
+    Mat2 p_def = Mat2::Zero();
+    for (int m = 0; m < 2; ++m) {
+      const Vec2 r = g.u - (m == 0 ? g.q.q1 : g.q.q2);
+      const double d2 = r.squaredNorm() + 2500.0;
+      p_def += (model.kappa() / (d2 * d2 * d2)) * r * r.transpose();
+      EXPECT_NEAR(model.Weight(m, r), model.kappa() / (d2 * d2 * d2),
+                  4 * kEps * model.Weight(m, r));
+    }
+    EXPECT_LE((p - p_def).norm(), 8 * kEps * p.norm()) << "trial " << trial;
+  }
+}
+
+TEST(CrbClosedForm, EqualsPositionBlockOfDelayInformation) {
+  // The FIM of the per-leg delay measurement y = (d1/c, d2/c) + z,
+  // z ~ N(0, diag(sigma_tau,m^2)), is E^T R^-1 E in delay units: E row m =
+  // r_m^T / (c d_m) [s/m] and R in s^2, so E^T R^-1 E = sum_m r_m r_m^T /
+  // (c^2 d_m^2 sigma_tau,m^2) = sum_m w_m r_m r_m^T [1/m^2], the contract's P.
+  // The velocity block is zero; the CRB of the position is the trace of the
+  // inverse of the 2x2 position block. Same tolerance as above.
+  const Scenario s;
+  const CrbModel model(s);
+  const DelayMeasurement meas(s);
+  std::mt19937_64 rng(2718);
+  for (int trial = 0; trial < 500; ++trial) {
+    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+    const State x(g.u.x(), g.u.y(), 3.0, -4.0);
+    MeasJacobian e;
+    meas.Delays_s(x, g.q, &e);
+    const double d1 = SlantRange(g.q.q1, g.u, s.altitude1_m);
+    const double d2 = SlantRange(g.q.q2, g.u, s.altitude2_m);
+    Eigen::Matrix2d r_inv = Eigen::Matrix2d::Zero();
+    r_inv(0, 0) = 1.0 / meas.DelayNoiseVar_s2(d1);
+    r_inv(1, 1) = 1.0 / meas.DelayNoiseVar_s2(d2);
+    const Eigen::Matrix4d info = e.transpose() * r_inv * e;
+    EXPECT_EQ((info.block<2, 2>(2, 2).norm()), 0.0);
+    const Eigen::Matrix2d pos = info.block<2, 2>(0, 0);
+    const double det = pos.determinant();
+    const double tol_rel =
+        16.0 * kEps * ((pos(0, 0) * pos(1, 1) + pos(0, 1) * pos(0, 1)) / det + 1.0);
+    const double crb = model.Crb(g.u, g.q);
+    EXPECT_NEAR(crb, pos.inverse().trace(), tol_rel * crb) << "trial " << trial;
+    // And the same matrix as Fim() (entries agree to rounding of ~10 flops).
+    EXPECT_LE((pos - model.Fim(g.u, g.q).Matrix()).norm(), 32 * kEps * pos.norm());
+  }
+}
+
+TEST(CrbClosedForm, HandWorkedAtDefaultStartGeometry) {
+  // u = (100, 100), q1 = (140, 100), q2 = (120, 200), H = 50 m.
+  // r1 = u - q1 = (-40, 0): rho1^2 = 1600, d1^2 = 4100.
+  // r2 = u - q2 = (-20, -100): rho2^2 = 10400, d2^2 = 12900.
+  // w_m = kappa / d_m^6 with 1/kappa = c^2 a_tau^2 sigma_r^2 / (G Pt Nt Nr |xi|^2)
+  //   = 8.987551787368176e16 * 5.625e-27 = 5.055497880394599e-10 m^2.
+  // Pa + Pb = w1 rho1^2 + w2 rho2^2; Pa Pb - Pc^2 = w1 w2 (r1 x r2)^2 with
+  //   r1 x r2 = (-40)(-100) - (0)(-20) = 4000, (r1 x r2)^2 = 1.6e7. Hence
+  //   CRB = (rho1^2 / w2 + rho2^2 / w1) / 1.6e7
+  //       = (1600 * 12900^3 + 10400 * 4100^3) / (kappa * 1.6e7)
+  //   12900^3 = 2.146689e12, 1600 * that = 3.4347024e15;
+  //   4100^3 = 6.8921e10, 10400 * that = 7.167784e14;
+  //   sum = 4.1514808e15, / 1.6e7 = 2.5946755e8,
+  //   * 5.055497880394599e-10 = 0.131173764905618 m^2.
+  // The FIM itself: w1 = kappa / 4100^3 = 1.97804454e9 / 6.8921e10 = 2.870e-2 m^-4,
+  //   w2 = kappa / 12900^3 = 1.97804454e9 / 2.146689e12 = 9.214e-4 m^-4;
+  //   Pa = w1 * 1600 + w2 * 400, Pb = w2 * 10000, Pc = w2 * (-20)(-100) = 2000 w2 [1/m^2].
+  const Scenario s;
+  const CrbModel model(s);
+  const Vec2 u(100, 100);
+  const UavPair q{Vec2(140, 100), Vec2(120, 200)};
+  const double inv_kappa = 299792458.0 * 299792458.0 * 5.625e-27;
+  EXPECT_NEAR(1.0 / model.kappa(), inv_kappa, 1e-12 * inv_kappa);
+  const double crb_hand = 0.131173764905618;
+  // The hand value carries 15 significant digits; the dB conversions add
+  // ~1e-15 relative: 1e-13 relative.
+  EXPECT_NEAR(model.Crb(u, q), crb_hand, 1e-13 * crb_hand);
+  const double w1 = 1.0 / (inv_kappa * 6.8921e10);
+  const double w2 = 1.0 / (inv_kappa * 2.146689e12);
+  const Fim2 fim = model.Fim(u, q);
+  EXPECT_NEAR(fim.pa, 1600 * w1 + 400 * w2, 1e-12 * fim.pa);
+  EXPECT_NEAR(fim.pb, 10000 * w2, 1e-12 * fim.pb);
+  EXPECT_NEAR(fim.pc, 2000 * w2, 1e-12 * fim.pc);
+}
+
+TEST(CrbClosedForm, SingularGeometriesAreUnbounded) {
+  const Scenario s;
+  const CrbModel model(s);
+  const Vec2 u(100, 100);
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    const char* what;
+    UavPair q;
+  };
+  const Case cases[] = {
+      {"UAV-1 above the target", {Vec2(100, 100), Vec2(120, 200)}},
+      {"UAV-2 above the target", {Vec2(140, 100), Vec2(100, 100)}},
+      {"both on one line through the target", {Vec2(140, 100), Vec2(40, 100)}},
+      {"both on the same side of one line", {Vec2(130, 130), Vec2(160, 160)}},
+  };
+  for (const Case& c : cases) {
+    Vec2 j1, j2;
+    EXPECT_EQ(model.Crb(u, c.q, &j1, &j2), inf) << c.what;
+    EXPECT_TRUE(j1.array().isNaN().all()) << c.what;
+    EXPECT_TRUE(j2.array().isNaN().all()) << c.what;
+    // CrbOfFim subtracts pa pb - pc^2, which leaves a rounding residue
+    // |det| <= 4 eps pa pb instead of 0, so it returns +inf or at least
+    // (pa + pb) / (4 eps pa pb) >= 1 / (4 eps max(pa, pb)); every entry is at most
+    // the single-UAV peak 4 kappa / (27 H^4) = 46.9 m^-2 (test below), so the
+    // value is >= 1 / (4 * 2.22e-16 * 2 * 46.9) = 1.2e13 m^2.
+    EXPECT_GE(CrbOfFim(model.Fim(u, c.q)), 1e13) << c.what;
+  }
+  Fim2 zero;
+  EXPECT_EQ(CrbOfFim(zero), inf);
+}
+
+TEST(CrbSensing, SingleUavInformationPeaksAtHOverSqrt2) {
+  // One UAV at horizontal distance rho contributes the information
+  // w |r|^2 = kappa rho^2 / d^6 along r (w = kappa / d^6, d^2 = rho^2 + H^2).
+  // With s = rho^2: f(s) = s / (s + H^2)^3,
+  //   f'(s) = [(s + H^2) - 3 s] / (s + H^2)^4 = (H^2 - 2 s) / (s + H^2)^4,
+  // zero at s = H^2 / 2, i.e. rho* = H / sqrt(2) (35.3553 m for H = 50 m), a
+  // maximum (f' > 0 below, < 0 above). Brute force: scan rho on a 1e-4 m grid;
+  // the argmax is within one grid step of rho* (the flat top adds an
+  // uncertainty of only sqrt(2 eps) rho* ~ 1e-6 m from rounding).
+  Scenario s;
+  s.altitude2_m = 80.0;  // UAV-2 at another altitude: rho* = 80 / sqrt(2) = 56.5685 m
+  const CrbModel model(s);
+  for (int m = 0; m < 2; ++m) {
+    const double altitude = m == 0 ? s.altitude1_m : s.altitude2_m;
+    const double step = 1e-4;
+    double best_rho = 0.0, best = -1.0;
+    for (int i = 0; i <= 2000000; ++i) {  // rho in [0, 200] m
+      const double rho = i * step;
+      const Vec2 r(rho * 0.6, rho * 0.8);  // any direction
+      const double info = model.Weight(m, r) * r.squaredNorm();
+      if (info > best) {
+        best = info;
+        best_rho = rho;
+      }
+    }
+    EXPECT_NEAR(best_rho, altitude / std::sqrt(2.0), step) << "UAV " << (m + 1);
+    // The peak value kappa (H^2/2) / (3 H^2 / 2)^3 = 4 kappa / (27 H^4).
+    const double peak = 4.0 * model.kappa() / (27.0 * std::pow(altitude, 4));
+    EXPECT_NEAR(best, peak, 1e-9 * peak) << "UAV " << (m + 1);
+  }
+}
+
+}  // namespace
+}  // namespace bisac
