@@ -3,11 +3,16 @@ add_library(bisac_core STATIC
   channel.cc
   channel_error.cc
   crb.cc
+  episode.cc
   ekf.cc
   measurement.cc
   motion.cc
+  reference_solver.cc
   robust_snr.cc
+  sca_optimizer.cc
+  scheme.cc
   scenario.cc
+  slot_problem.cc
 )
 add_library(bisac::core ALIAS bisac_core)
 target_include_directories(bisac_core PUBLIC ${PROJECT_SOURCE_DIR})

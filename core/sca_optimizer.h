@@ -1,0 +1,90 @@
+// Successive convex approximation for the per-slot problem (SPEC section 5;
+// the letter's eq. 28-36 and Algorithm 1), with every convex subproblem solved
+// by Ceres Solver.
+#ifndef BISAC_CORE_SCA_OPTIMIZER_H_
+#define BISAC_CORE_SCA_OPTIMIZER_H_
+
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/measurement.h"
+#include "core/scenario.h"
+#include "core/slot_problem.h"
+
+namespace bisac {
+
+struct ScaOptions {
+  ScaSurrogate surrogate = ScaSurrogate::kProximal;  // SPEC section 5
+  int max_iterations = 20;       // k_max
+  double rel_tolerance = 1e-4;   // eta: stop when |F^{k+1} - F^k| <= eta |F^k|
+  // Extra deterministic starts in the feasible set (the movable UAVs on
+  // rings of their mobility discs), tried after the run from q^0 by the
+  // proximal surrogate only: when a sample has a lower CRB than the run's
+  // result (a better basin), or when that run stopped at k_max without
+  // converging. The best feasible result is returned. 0 disables.
+  int max_restarts = 2;
+
+  // From the scenario's sca_* fields.
+  static ScaOptions FromScenario(const Scenario& s);
+  bool IsValid(std::string* why) const;
+};
+
+enum class ScaTermination {
+  kConverged,       // relative change below eta
+  kMaxIterations,   // k = k_max
+  kInfeasible,      // no point meets every original constraint: least violation
+  kInvalidInput,    // the problem itself was not valid (non-finite input)
+};
+std::string_view ToString(ScaTermination t);
+
+struct ScaSummary {
+  int iterations = 0;                   // SCA iterations taken
+  // CRB at q^0, q^1, ... (Fig. 2) of the run from q^0 = the previous
+  // positions (a UAV held by the infeasibility analysis enters q^0 at its
+  // least-violation point); +inf where the geometry is singular.
+  std::vector<double> crb_history_m2;
+  ScaTermination termination = ScaTermination::kConverged;
+  bool feasible = true;                 // the returned point meets all constraints
+  SlotConstraint unmet = SlotConstraint::kNone;  // the one not met, if infeasible
+  double max_violation_m = 0.0;         // of the original constraints at the result
+  double solve_time_us = 0.0;           // wall time of Solve
+  std::string message;                  // one line for logs
+
+  // --- Beyond the declared contract (diagnostics) ---
+  double crb_m2 = 0.0;                  // CRB at the returned point
+  // Index into crb_history_m2 of the first iterate meeting every constraint
+  // the SCA enforces (-1: none). From there on the proximal history is
+  // non-increasing; before it (an infeasible q^0) the restoration step may
+  // raise the CRB.
+  int first_feasible_iterate = -1;
+  int subproblem_solves = 0;            // Ceres TinySolver runs (KKT systems)
+  int subproblem_failures = 0;          // runs that did not reach a KKT point
+  int majorization_rejections = 0;      // proximal steps rejected (tau raised)
+  int starts = 0;                       // SCA runs (q^0 plus any restarts)
+  // The start whose result was returned (0: q^0; crb_history_m2 is always
+  // the run from q^0, as in the letter's Fig. 2).
+  int best_start = 0;
+};
+
+class ScaOptimizer {
+ public:
+  ScaOptimizer(const Scenario& scenario, const ScaOptions& options);
+
+  // Solves the slot problem from q^0 = previous positions. Never throws and
+  // never returns NaN: an infeasible slot returns the least-violation point
+  // with summary->feasible = false.
+  UavPair Solve(const SlotProblem& problem, ScaSummary* summary) const;
+
+  const ScaOptions& options() const { return options_; }
+
+ private:
+  UavPair SolveImpl(const SlotProblem& problem, ScaSummary* summary) const;
+
+  Scenario scenario_;
+  ScaOptions options_;
+};
+
+}  // namespace bisac
+
+#endif  // BISAC_CORE_SCA_OPTIMIZER_H_

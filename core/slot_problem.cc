@@ -1,0 +1,201 @@
+#include "core/slot_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace bisac {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string Fmt(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+bool FiniteVec(const Vec2& v) { return v.allFinite(); }
+
+}  // namespace
+
+std::string_view ToString(SlotConstraint c) {
+  switch (c) {
+    case SlotConstraint::kNone: return "none";
+    case SlotConstraint::kMobility1: return "mobility1";
+    case SlotConstraint::kMobility2: return "mobility2";
+    case SlotConstraint::kSeparation: return "separation";
+    case SlotConstraint::kSnr: return "snr";
+  }
+  return "unknown";
+}
+
+bool IsValid(const SlotProblem& p, std::string* why) {
+  auto fail = [why](const std::string& field, const std::string& value,
+                    const std::string& rule) {
+    if (why != nullptr) *why = field + " = " + value + ": " + rule;
+    return false;
+  };
+  auto vec = [](const Vec2& v) {
+    return "(" + Fmt(v.x()) + ", " + Fmt(v.y()) + ")";
+  };
+  if (!FiniteVec(p.u_hat)) return fail("u_hat", vec(p.u_hat), "must be finite [m]");
+  if (!FiniteVec(p.previous.q1)) {
+    return fail("previous.q1", vec(p.previous.q1), "must be finite [m]");
+  }
+  if (!FiniteVec(p.previous.q2)) {
+    return fail("previous.q2", vec(p.previous.q2), "must be finite [m]");
+  }
+  if (!std::isfinite(p.eps) || p.eps < 0.0) {
+    return fail("eps", Fmt(p.eps), "must be a finite number >= 0");
+  }
+  if (p.snr_threshold_db.has_value() && !std::isfinite(*p.snr_threshold_db)) {
+    return fail("snr_threshold_db", Fmt(*p.snr_threshold_db),
+                "must be finite (or off)");
+  }
+  if (!std::isfinite(p.max_step_m) || p.max_step_m < 0.0) {
+    return fail("max_step_m", Fmt(p.max_step_m), "must be a finite number >= 0 [m]");
+  }
+  if (!std::isfinite(p.min_separation_m) || p.min_separation_m < 0.0) {
+    return fail("min_separation_m", Fmt(p.min_separation_m),
+                "must be a finite number >= 0 [m]");
+  }
+  return true;
+}
+
+double SlotViolations::MaxViolation_m() const {
+  return std::max({mobility1_m, mobility2_m, separation_m, snr_m});
+}
+
+SlotConstraint SlotViolations::Worst() const {
+  SlotConstraint worst = SlotConstraint::kNone;
+  double v = 0.0;
+  auto consider = [&](double x, SlotConstraint c) {
+    if (x > v) {
+      v = x;
+      worst = c;
+    }
+  };
+  consider(mobility1_m, SlotConstraint::kMobility1);
+  consider(mobility2_m, SlotConstraint::kMobility2);
+  consider(separation_m, SlotConstraint::kSeparation);
+  consider(snr_m, SlotConstraint::kSnr);
+  if (worst == SlotConstraint::kNone && !snr_met) worst = SlotConstraint::kSnr;
+  return worst;
+}
+
+SlotEvaluator::SlotEvaluator(const Scenario& scenario, const SlotProblem& problem)
+    : problem_(problem), crb_(scenario), channel_(scenario) {
+  snr_on_ = problem.snr_threshold_db.has_value();
+  if (!snr_on_) {
+    disc_.r_max_m = kInf;
+    disc_.d_max_m = kInf;
+    intervals_.push_back({0.0, kInf});
+    return;
+  }
+  req_ = MakeSnrRequirement(channel_, *problem.snr_threshold_db);
+  disc_ = ComputeRobustDisc(channel_, scenario.los_angle, problem.eps, req_);
+  required_norm_ = problem.eps + std::sqrt(req_.RequiredWorstGain());
+  if (disc_.is_disc) {
+    if (disc_.reachable) intervals_.push_back({0.0, disc_.r_max_m});
+    return;
+  }
+  // Not a disc: the feasible distances from the gain test on the same log grid
+  // of d in [H1, 1e4 H1] as ComputeRobustDisc, each transition refined by
+  // bisection; beyond the grid the last grid state is assumed to continue.
+  const double h1 = channel_.altitude1_m();
+  const double required_gain = disc_.required_gain;
+  auto feasible = [&](double d) { return channel_.Gain(d) >= required_gain; };
+  auto r_of_d = [h1](double d) {
+    return std::sqrt(std::max(d * d - h1 * h1, 0.0));
+  };
+  auto bisect = [&](double lo, double hi, bool lo_feasible) {
+    for (int i = 0; i < 200 && hi - lo > 1e-13 * hi; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (feasible(mid) == lo_feasible ? lo : hi) = mid;
+    }
+    return lo_feasible ? lo : hi;  // the feasible end
+  };
+  constexpr int kGrid = 4096;
+  const double log_lo = std::log(h1), log_hi = std::log(1e4 * h1);
+  auto d_at = [&](int i) {
+    return std::exp(log_lo + (log_hi - log_lo) * i / (kGrid - 1));
+  };
+  bool prev = feasible(d_at(0));
+  double start_d = h1;
+  for (int i = 1; i < kGrid; ++i) {
+    const bool now = feasible(d_at(i));
+    if (now != prev) {
+      const double edge = bisect(d_at(i - 1), d_at(i), prev);
+      if (prev) {
+        intervals_.push_back({r_of_d(start_d), r_of_d(edge)});
+      } else {
+        start_d = edge;
+      }
+      prev = now;
+    }
+  }
+  if (prev) intervals_.push_back({r_of_d(start_d), kInf});
+}
+
+double SlotEvaluator::ChannelNorm(double r_m) const {
+  const double h1 = channel_.altitude1_m();
+  return std::sqrt(channel_.Gain(std::sqrt(r_m * r_m + h1 * h1)));
+}
+
+double SlotEvaluator::SnrDistanceViolation_m(double r_m) const {
+  if (intervals_.empty()) return r_m;
+  double best = kInf;
+  for (const auto& [lo, hi] : intervals_) {
+    if (r_m >= lo && r_m <= hi) return 0.0;
+    best = std::min(best, r_m < lo ? lo - r_m : r_m - hi);
+  }
+  return best;
+}
+
+SlotViolations SlotEvaluator::Violations(const UavPair& q) const {
+  SlotViolations v;
+  const SlotProblem& p = problem_;
+  const double step1 = (q.q1 - p.previous.q1).norm();
+  const double step2 = (q.q2 - p.previous.q2).norm();
+  v.mobility1_m = p.move_uav1 ? std::max(0.0, step1 - p.max_step_m) : step1;
+  v.mobility2_m = p.move_uav2 ? std::max(0.0, step2 - p.max_step_m) : step2;
+  v.separation_m = std::max(0.0, p.min_separation_m - (q.q1 - q.q2).norm());
+  if (!snr_on_) {
+    v.snr_margin_db = kInf;
+    return v;
+  }
+  const double r = (q.q1 - p.u_hat).norm();
+  v.snr_m = SnrDistanceViolation_m(r);
+  const double h_norm = ChannelNorm(r);
+  v.snr_margin_db = ToDb(WorstCaseSnr(h_norm, p.eps, req_.pt_w, req_.noise_w)) -
+                    *p.snr_threshold_db;
+  if (disc_.is_disc) {
+    v.snr_met = disc_.reachable && v.snr_m <= 0.0;
+  } else {
+    v.snr_met = h_norm >= required_norm_;
+  }
+  return v;
+}
+
+bool SlotEvaluator::IsFeasible(const UavPair& q, double rel_tol) const {
+  const SlotProblem& p = problem_;
+  if (!q.q1.allFinite() || !q.q2.allFinite()) return false;
+  auto mobility_ok = [&](const Vec2& qm, const Vec2& pm, bool moves) {
+    const double step = (qm - pm).norm();
+    if (!moves) return step <= rel_tol * std::max(1.0, pm.norm());
+    return step <= p.max_step_m * (1.0 + rel_tol);
+  };
+  if (!mobility_ok(q.q1, p.previous.q1, p.move_uav1)) return false;
+  if (!mobility_ok(q.q2, p.previous.q2, p.move_uav2)) return false;
+  if ((q.q1 - q.q2).norm() < p.min_separation_m * (1.0 - rel_tol)) return false;
+  if (!snr_on_) return true;
+  if (!disc_.reachable) return false;
+  const double r = (q.q1 - p.u_hat).norm();
+  if (disc_.is_disc) return r <= disc_.r_max_m * (1.0 + rel_tol);
+  return ChannelNorm(r) >= required_norm_ * (1.0 - rel_tol);
+}
+
+}  // namespace bisac

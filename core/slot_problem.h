@@ -1,0 +1,133 @@
+// The per-slot trajectory problem (SPEC section 5; the letter's Problem 1,
+// eq. 23a-d, with erratum E8, and eq. 24-27 at the predicted location):
+//
+//   minimize   CRB(u_hat; q1, q2)
+//   subject to |q_m - p_m| <= Vmax dT            (m = 1, 2; eq. 23c, E8)
+//              |q1 - q2| >= d_min                (eq. 23d)
+//              robust SNR (SPEC section 4)       (eq. 23b), unless gamma_c is off
+//
+// A UAV that does not move (semi-dynamic UAV-2) is held at its previous position.
+#ifndef BISAC_CORE_SLOT_PROBLEM_H_
+#define BISAC_CORE_SLOT_PROBLEM_H_
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "core/channel.h"
+#include "core/crb.h"
+#include "core/geometry.h"
+#include "core/measurement.h"
+#include "core/robust_snr.h"
+#include "core/scenario.h"
+
+namespace bisac {
+
+struct SlotProblem {
+  Vec2 u_hat = Vec2::Zero();     // u_hat[n|n-1] [m]
+  UavPair previous{Vec2::Zero(), Vec2::Zero()};  // p_m = q_m[n-1] [m]
+  bool move_uav1 = true;         // UAV-1 is optimized
+  bool move_uav2 = true;         // UAV-2 is optimized (false: held at p_2)
+  double eps = 0.0;              // channel-error bound epsilon_n
+  std::optional<double> snr_threshold_db;  // gamma_c [dB]; nullopt: off
+  double max_step_m = 10.0;      // Vmax dT [m]
+  double min_separation_m = 40.0;  // d_min [m]
+};
+
+// Which original constraint a point violates most.
+enum class SlotConstraint { kNone, kMobility1, kMobility2, kSeparation, kSnr };
+std::string_view ToString(SlotConstraint c);
+
+// True when every field is finite and in range (max_step_m, min_separation_m,
+// eps >= 0). Otherwise, when why is not null, sets it to one line naming the
+// field, e.g. "eps = -1: must be >= 0".
+bool IsValid(const SlotProblem& p, std::string* why);
+
+// The relative tolerance to which a returned point must meet the original
+// constraints (SPEC section 5), e.g. |q_m - p_m| <= max_step (1 + 1e-9).
+inline constexpr double kSlotFeasibilityRelTol = 1e-9;
+
+// Violations of the ORIGINAL (not linearized) constraints at a point, each in
+// metres and >= 0 (0: met exactly).
+struct SlotViolations {
+  double mobility1_m = 0.0;   // max(0, |q1 - p1| - Vmax dT); |q1 - p1| if UAV-1 is held
+  double mobility2_m = 0.0;   // the same for UAV-2
+  double separation_m = 0.0;  // max(0, d_min - |q1 - q2|)
+  // Distance from |q1 - u_hat| to the nearest horizontal distance meeting the
+  // robust SNR constraint: max(0, |q1 - u_hat| - r_max) when the feasible set
+  // is the disc; |q1 - u_hat| when no distance meets it (unreachable).
+  double snr_m = 0.0;
+  // The robust SNR condition itself (SPEC section 4): the disc test when the
+  // set is a disc, else the gain test |h_hat| >= eps + sqrt(gamma_c sigma_c^2/Pt)
+  // (both to the tolerance of Feasible()). True when gamma_c is off.
+  bool snr_met = true;
+  // Worst-case SNR minus gamma_c [dB] (SPEC section 4; +inf when gamma_c is off).
+  double snr_margin_db = 0.0;
+
+  // Largest of the metre violations.
+  double MaxViolation_m() const;
+  // The constraint with the largest violation (kSnr when only snr_met fails),
+  // kNone when all are zero and snr_met.
+  SlotConstraint Worst() const;
+};
+
+// Evaluates the original constraints and the CRB objective of one slot
+// problem (eq. 23a-d at u_hat, eq. 24-27). Construct once per slot: it
+// computes the robust-SNR disc (ComputeRobustDisc) and, when the feasible set
+// is not a disc, the feasible intervals of the horizontal distance.
+class SlotEvaluator {
+ public:
+  SlotEvaluator(const Scenario& scenario, const SlotProblem& problem);
+
+  const SlotProblem& problem() const { return problem_; }
+
+  // CRB(u_hat; q1, q2) [m^2] (eq. 24-27), +inf at singular geometries, with
+  // the analytic gradients (NaN where the CRB is infinite).
+  double Crb(const UavPair& q, Vec2* J_crb_q1 = nullptr,
+             Vec2* J_crb_q2 = nullptr) const {
+    return crb_.Crb(problem_.u_hat, q, J_crb_q1, J_crb_q2);
+  }
+
+  SlotViolations Violations(const UavPair& q) const;
+
+  // All original constraints met to relative tolerance rel_tol: mobility
+  // |q_m - p_m| <= max_step (1 + rel_tol) (a held UAV: |q_m - p_m| <= rel_tol
+  // max(1, |p_m|)), separation |q1 - q2| >= d_min (1 - rel_tol), SNR disc
+  // |q1 - u_hat| <= r_max (1 + rel_tol) or gain |h_hat| >= a (1 - rel_tol).
+  bool IsFeasible(const UavPair& q,
+                  double rel_tol = kSlotFeasibilityRelTol) const;
+
+  // The robust SNR constraint: whether gamma_c is on, and its disc.
+  bool snr_on() const { return snr_on_; }
+  const RobustDisc& disc() const { return disc_; }
+  // Required |h_hat| = eps + sqrt(gamma_c sigma_c^2 / Pt) (0 when off).
+  double required_channel_norm() const { return required_norm_; }
+  // Horizontal distances r = |q1 - u_hat| meeting the robust constraint, as
+  // sorted disjoint closed intervals [lo, hi] [m] (hi may be +inf). With the
+  // disc: {[0, r_max]}; unreachable: empty; off: {[0, +inf]}.
+  const std::vector<std::pair<double, double>>& snr_intervals_m() const {
+    return intervals_;
+  }
+  // |h_hat| at horizontal distance r from u_hat.
+  double ChannelNorm(double r_m) const;
+
+  // Distance from r to the nearest feasible horizontal distance [m]
+  // (|q1 - u_hat| = r); +inf would mean none exists: returns r then.
+  double SnrDistanceViolation_m(double r_m) const;
+
+ private:
+  SlotProblem problem_;
+  CrbModel crb_;
+  ChannelModel channel_;
+  bool snr_on_ = false;
+  SnrRequirement req_;
+  RobustDisc disc_;
+  double required_norm_ = 0.0;
+  std::vector<std::pair<double, double>> intervals_;
+};
+
+}  // namespace bisac
+
+#endif  // BISAC_CORE_SLOT_PROBLEM_H_

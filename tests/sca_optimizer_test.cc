@@ -1,0 +1,779 @@
+// The SCA slot optimizer (core/sca_optimizer.h) and the slot problem's
+// constraint evaluation (core/slot_problem.h), certified against the
+// independent reference solver (core/reference_solver.h).
+#include "core/sca_optimizer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/channel.h"
+#include "core/crb.h"
+#include "core/reference_solver.h"
+#include "core/robust_snr.h"
+#include "core/scenario.h"
+#include "core/slot_problem.h"
+
+namespace bisac {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTol = 1e-9;  // the contract's relative feasibility tolerance
+
+// Deterministic uniform numbers (std::mt19937_64 is specified bit-exactly;
+// the distributions of <random> are not, so they are not used).
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : gen_(seed) {}
+  double Uniform(double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(gen_() >> 11) * 0x1.0p-53;
+  }
+  int Index(int n) { return static_cast<int>(gen_() % static_cast<uint64_t>(n)); }
+
+ private:
+  std::mt19937_64 gen_;
+};
+
+double Ratio(double a, double b) { return a / b - 1.0; }
+
+// The ORIGINAL constraints, checked here from first principles (not through
+// SlotEvaluator): mobility, separation, and the robust-SNR disc.
+::testing::AssertionResult MeetsOriginalConstraints(const Scenario& s,
+                                                    const SlotProblem& p,
+                                                    const UavPair& q) {
+  if (!q.q1.allFinite() || !q.q2.allFinite()) {
+    return ::testing::AssertionFailure() << "non-finite point";
+  }
+  const double step1 = (q.q1 - p.previous.q1).norm();
+  const double step2 = (q.q2 - p.previous.q2).norm();
+  if (p.move_uav1 ? step1 > p.max_step_m * (1 + kTol) : step1 != 0.0) {
+    return ::testing::AssertionFailure() << "UAV-1 step " << step1;
+  }
+  if (p.move_uav2 ? step2 > p.max_step_m * (1 + kTol) : step2 != 0.0) {
+    return ::testing::AssertionFailure() << "UAV-2 step " << step2;
+  }
+  const double sep = (q.q1 - q.q2).norm();
+  if (sep < p.min_separation_m * (1 - kTol)) {
+    return ::testing::AssertionFailure() << "separation " << sep;
+  }
+  if (p.snr_threshold_db) {
+    const ChannelModel ch(s);
+    const RobustDisc disc = ComputeRobustDisc(
+        ch, s.los_angle, p.eps, MakeSnrRequirement(ch, *p.snr_threshold_db));
+    const double r = (q.q1 - p.u_hat).norm();
+    if (!disc.reachable || r > disc.r_max_m * (1 + kTol)) {
+      return ::testing::AssertionFailure()
+             << "SNR: |q1 - u| = " << r << " > r_max = " << disc.r_max_m;
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// |h| at UAV-1's previous position.
+double ChannelNormAt(const Scenario& s, const Vec2& q1, const Vec2& u) {
+  return std::sqrt(ChannelModel(s).Gain(SlantRange(q1, u, s.altitude1_m)));
+}
+
+// eps giving the robust-SNR disc radius r_max = r [m] at threshold gamma_db.
+double EpsForRadius(const Scenario& s, double gamma_db, double r) {
+  const ChannelModel ch(s);
+  const double t = DbToLinear(gamma_db) * ch.comm_noise_w() / ch.tx_power_w();
+  const double h1 = s.altitude1_m;
+  return std::sqrt(ch.Gain(std::sqrt(r * r + h1 * h1))) - std::sqrt(t);
+}
+
+double RMax(const Scenario& s, const SlotProblem& p) {
+  const ChannelModel ch(s);
+  return ComputeRobustDisc(ch, s.los_angle, p.eps,
+                           MakeSnrRequirement(ch, *p.snr_threshold_db))
+      .r_max_m;
+}
+
+// A random slot: u_hat in the scenario's region, previous positions around
+// it (separated by at least d_min, as a previous slot leaves them), eps in
+// [0, 0.5 |h(p1)|], gamma_c in {off, 20, 25, 30} dB, UAV-2 movable in half of
+// the instances. Every 40th instance starts at a singular geometry (UAV-1
+// over u_hat, or UAV-1 and UAV-2 collinear with u_hat).
+SlotProblem RandomSlot(const Scenario& s, Rng& rng, int index) {
+  SlotProblem p;
+  p.u_hat = Vec2(rng.Uniform(40.0, 300.0), rng.Uniform(40.0, 300.0));
+  const double a1 = rng.Uniform(0.0, 2.0 * M_PI);
+  p.previous.q1 = p.u_hat + rng.Uniform(0.0, 110.0) * Vec2(std::cos(a1), std::sin(a1));
+  do {
+    const double a2 = rng.Uniform(0.0, 2.0 * M_PI);
+    p.previous.q2 = p.u_hat + rng.Uniform(0.0, 200.0) * Vec2(std::cos(a2), std::sin(a2));
+  } while ((p.previous.q2 - p.previous.q1).norm() < s.min_separation_m);
+  if (index % 40 == 7) p.previous.q1 = p.u_hat;
+  if (index % 40 == 27) {
+    const Vec2 d = (p.previous.q2 - p.u_hat).normalized();
+    p.previous.q1 = p.u_hat - rng.Uniform(10.0, 80.0) * d;  // collinear with u, q2
+  }
+  p.move_uav1 = true;
+  p.move_uav2 = index % 2 == 0;
+  const double gammas[] = {0.0, 20.0, 25.0, 30.0};
+  const int g = rng.Index(4);
+  if (g == 0) {
+    p.snr_threshold_db.reset();
+  } else {
+    p.snr_threshold_db = gammas[g];
+  }
+  p.eps = rng.Uniform(0.0, 0.5) * ChannelNormAt(s, p.previous.q1, p.u_hat);
+  p.max_step_m = s.max_speed_mps * s.slot_s;
+  p.min_separation_m = s.min_separation_m;
+  return p;
+}
+
+std::string Describe(const SlotProblem& p) {
+  char buf[512];
+  std::snprintf(buf, sizeof(buf),
+                "u_hat (%.17g, %.17g), p1 (%.17g, %.17g), p2 (%.17g, %.17g), "
+                "move2 %d, gamma %s, eps %.17g",
+                p.u_hat.x(), p.u_hat.y(), p.previous.q1.x(), p.previous.q1.y(),
+                p.previous.q2.x(), p.previous.q2.y(), p.move_uav2 ? 1 : 0,
+                p.snr_threshold_db ? std::to_string(*p.snr_threshold_db).c_str() : "off",
+                p.eps);
+  return buf;
+}
+
+struct Case {
+  SlotProblem problem;
+  ReferenceResult reference;
+  UavPair proximal, letter;
+  ScaSummary proximal_summary, letter_summary;
+};
+
+struct CaseSet {
+  std::vector<Case> cases;
+  int generated = 0;
+  int infeasible = 0;  // rejected: the reference finds no feasible point
+};
+
+// The seeded instance set, solved once and shared by the tests below.
+const CaseSet& Cases() {
+  static const CaseSet set = [] {
+    CaseSet out;
+    const Scenario s;
+    Rng rng(20240611);
+    const ReferenceSolver reference(s);
+    ScaOptions prox = ScaOptions::FromScenario(s);
+    ScaOptions letter = prox;
+    letter.surrogate = ScaSurrogate::kLetter;
+    const ScaOptimizer sca_prox(s, prox), sca_letter(s, letter);
+    constexpr int kWanted = 400;
+    while (static_cast<int>(out.cases.size()) < kWanted && out.generated < 4 * kWanted) {
+      Case c;
+      c.problem = RandomSlot(s, rng, out.generated++);
+      c.reference = reference.Solve(c.problem);
+      if (!c.reference.found) {
+        ++out.infeasible;
+        continue;
+      }
+      c.proximal = sca_prox.Solve(c.problem, &c.proximal_summary);
+      c.letter = sca_letter.Solve(c.problem, &c.letter_summary);
+      out.cases.push_back(std::move(c));
+    }
+    return out;
+  }();
+  return set;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * (v.size() - 1) + 0.5)];
+}
+
+TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
+  const Scenario s;
+  const CaseSet& set = Cases();
+  ASSERT_GE(set.cases.size(), 300u);
+  std::vector<double> gaps, letter_gaps, iters, times, ref_times;
+  int one_uav = 0, restarts_won = 0, infeasible_starts = 0, letter_infeasible = 0;
+  double worst = -kInf;
+  int worst_index = -1;
+  for (size_t i = 0; i < set.cases.size(); ++i) {
+    const Case& c = set.cases[i];
+    SCOPED_TRACE("instance " + std::to_string(i) + ": " + Describe(c.problem));
+    EXPECT_TRUE(c.proximal_summary.feasible) << c.proximal_summary.message;
+    EXPECT_TRUE(MeetsOriginalConstraints(s, c.problem, c.proximal));
+    EXPECT_NE(c.proximal_summary.termination, ScaTermination::kInfeasible);
+    const double gap = Ratio(c.proximal_summary.crb_m2, c.reference.crb_m2);
+    EXPECT_LE(gap, 1e-3) << c.proximal_summary.message;
+    EXPECT_DOUBLE_EQ(c.proximal_summary.crb_m2,
+                     CrbModel(s).Crb(c.problem.u_hat, c.proximal));
+    if (gap > worst) {
+      worst = gap;
+      worst_index = static_cast<int>(i);
+    }
+    gaps.push_back(gap);
+    if (c.letter_summary.feasible) {
+      letter_gaps.push_back(Ratio(c.letter_summary.crb_m2, c.reference.crb_m2));
+      EXPECT_TRUE(MeetsOriginalConstraints(s, c.problem, c.letter));
+    } else {
+      ++letter_infeasible;
+    }
+    iters.push_back(c.proximal_summary.iterations);
+    times.push_back(c.proximal_summary.solve_time_us);
+    ref_times.push_back(c.reference.solve_time_us);
+    one_uav += c.problem.move_uav2 ? 0 : 1;
+    restarts_won += c.proximal_summary.best_start > 0 ? 1 : 0;
+    infeasible_starts += c.proximal_summary.first_feasible_iterate != 0 ? 1 : 0;
+  }
+  std::printf(
+      "[sca vs reference] %zu feasible instances (%d 1-UAV) of %d generated "
+      "(%d rejected: no feasible point); %d start from an infeasible q^0\n",
+      set.cases.size(), one_uav, set.generated, set.infeasible, infeasible_starts);
+  std::printf(
+      "[proximal] gap to reference: worst %+.3e (instance %d), median %+.3e, "
+      "min %+.3e; restarts improved %d instances\n",
+      worst, worst_index, Quantile(gaps, 0.5), Quantile(gaps, 0.0), restarts_won);
+  std::vector<std::pair<double, int>> order;
+  for (size_t i = 0; i < gaps.size(); ++i) order.push_back({gaps[i], static_cast<int>(i)});
+  std::sort(order.rbegin(), order.rend());
+  std::printf("[proximal] gap p90 %+.3e, p99 %+.3e; %d instances above 1e-4, %d above 1e-5\n",
+              Quantile(gaps, 0.9), Quantile(gaps, 0.99),
+              static_cast<int>(std::count_if(gaps.begin(), gaps.end(), [](double g) { return g > 1e-4; })),
+              static_cast<int>(std::count_if(gaps.begin(), gaps.end(), [](double g) { return g > 1e-5; })));
+  for (int k = 0; k < 5 && k < static_cast<int>(order.size()); ++k) {
+    const Case& c = set.cases[order[k].second];
+    std::printf("  largest gap #%d: %+.3e instance %d: %s; %s\n", k + 1, order[k].first,
+                order[k].second, Describe(c.problem).c_str(), c.proximal_summary.message.c_str());
+  }
+  std::printf(
+      "[proximal] SCA iterations (run from q^0): median %.0f, p90 %.0f, max %.0f; "
+      "solve time per slot: median %.0f us, p90 %.0f us, max %.0f us "
+      "(reference: median %.0f us)\n",
+      Quantile(iters, 0.5), Quantile(iters, 0.9), Quantile(iters, 1.0),
+      Quantile(times, 0.5), Quantile(times, 0.9), Quantile(times, 1.0),
+      Quantile(ref_times, 0.5));
+  long long solves = 0, failures = 0, rejections = 0, total_starts = 0;
+  size_t slowest = 0;
+  for (size_t i = 0; i < set.cases.size(); ++i) {
+    const ScaSummary& sum = set.cases[i].proximal_summary;
+    solves += sum.subproblem_solves;
+    failures += sum.subproblem_failures;
+    rejections += sum.majorization_rejections;
+    total_starts += sum.starts;
+    if (sum.solve_time_us > set.cases[slowest].proximal_summary.solve_time_us) slowest = i;
+  }
+  std::printf(
+      "[proximal] Ceres TinySolver KKT solves %lld (%.1f per slot), not converged %lld; "
+      "majorization rejections %lld; SCA runs %lld (%.2f per slot)\n",
+      solves, static_cast<double>(solves) / set.cases.size(), failures, rejections,
+      total_starts, static_cast<double>(total_starts) / set.cases.size());
+  std::printf("  slowest slot: instance %zu, %.0f us: %s (%d solves)\n", slowest,
+              set.cases[slowest].proximal_summary.solve_time_us,
+              set.cases[slowest].proximal_summary.message.c_str(),
+              set.cases[slowest].proximal_summary.subproblem_solves);
+  std::vector<double> letter_iters;
+  long long letter_failures = 0;
+  int letter_converged = 0;
+  for (const Case& c : set.cases) {
+    letter_iters.push_back(c.letter_summary.iterations);
+    letter_failures += c.letter_summary.subproblem_failures;
+    letter_converged += c.letter_summary.termination == ScaTermination::kConverged ? 1 : 0;
+  }
+  std::printf(
+      "[letter] gap to reference (not asserted): median %+.3e, p90 %+.3e, "
+      "worst %+.3e; %d results infeasible; %d of %zu converged (else k_max), "
+      "iterations median %.0f; KKT solves not converged %lld\n",
+      Quantile(letter_gaps, 0.5), Quantile(letter_gaps, 0.9),
+      Quantile(letter_gaps, 1.0), letter_infeasible, letter_converged, set.cases.size(),
+      Quantile(letter_iters, 0.5), letter_failures);
+}
+
+TEST(ScaOptimizer, ProximalHistoryNeverIncreasesAfterFeasibility) {
+  const CaseSet& set = Cases();
+  int infeasible_start = 0, raised_by_restoration = 0, checked_steps = 0;
+  for (size_t i = 0; i < set.cases.size(); ++i) {
+    const auto& hist = set.cases[i].proximal_summary.crb_history_m2;
+    const int ff = set.cases[i].proximal_summary.first_feasible_iterate;
+    if (ff > 0) {
+      ++infeasible_start;
+      for (int k = 1; k <= ff && k < static_cast<int>(hist.size()); ++k) {
+        raised_by_restoration += hist[k] > hist[k - 1] ? 1 : 0;
+      }
+    }
+    if (ff >= 0) checked_steps += static_cast<int>(hist.size()) - 1 - ff;
+  }
+  std::printf("[proximal] %d accepted steps from feasible iterates checked; %d instances "
+              "start infeasible, of which %d restoration steps raised the CRB\n",
+              checked_steps, infeasible_start, raised_by_restoration);
+  for (size_t i = 0; i < set.cases.size(); ++i) {
+    const ScaSummary& sum = set.cases[i].proximal_summary;
+    SCOPED_TRACE("instance " + std::to_string(i) + ": " + Describe(set.cases[i].problem) +
+                 "; " + sum.message);
+    const auto& h = sum.crb_history_m2;
+    ASSERT_EQ(h.size(), static_cast<size_t>(sum.iterations) + 1);
+    ASSERT_GE(sum.first_feasible_iterate, 0);
+    // Guaranteed by the majorization from the first feasible iterate on;
+    // the restoration steps from an infeasible q^0 are checked too (they
+    // happen not to raise the CRB on this set).
+    for (size_t k = 1; k < h.size(); ++k) {
+      EXPECT_LE(h[k], h[k - 1]) << "iterate " << k;
+    }
+    for (double v : h) EXPECT_FALSE(std::isnan(v));
+  }
+}
+
+TEST(ScaOptimizer, LetterSurrogateHistoryAndFeasibility) {
+  const CaseSet& set = Cases();
+  int increases = 0;
+  for (size_t i = 0; i < set.cases.size(); ++i) {
+    const ScaSummary& sum = set.cases[i].letter_summary;
+    ASSERT_EQ(sum.crb_history_m2.size(), static_cast<size_t>(sum.iterations) + 1);
+    for (size_t k = 1; k < sum.crb_history_m2.size(); ++k) {
+      increases += sum.crb_history_m2[k] > sum.crb_history_m2[k - 1] ? 1 : 0;
+    }
+  }
+  std::printf("[letter] CRB increases between iterates (no majorization): %d\n",
+              increases);
+}
+
+// --- Constructed instances ---
+
+SlotProblem BaseSlot() {
+  SlotProblem p;
+  p.u_hat = Vec2(0.0, 0.0);
+  p.max_step_m = 10.0;
+  p.min_separation_m = 40.0;
+  return p;
+}
+
+TEST(ScaOptimizer, SnrDiscOutOfReachGivesLeastViolationPoint) {
+  const Scenario s;
+  for (bool move2 : {false, true}) {
+    SCOPED_TRACE(move2 ? "2 UAVs" : "1 UAV");
+    SlotProblem p = BaseSlot();
+    p.snr_threshold_db = 30.0;
+    p.eps = 1e-7;
+    const double r_max = RMax(s, p);
+    p.previous = {Vec2(r_max + 30.0, 0.0), Vec2(0.0, 150.0)};
+    p.move_uav2 = move2;
+    ScaSummary sum;
+    const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
+    EXPECT_FALSE(sum.feasible);
+    EXPECT_EQ(sum.termination, ScaTermination::kInfeasible);
+    EXPECT_EQ(sum.unmet, SlotConstraint::kSnr);
+    // UAV-1 flies max_step straight toward u_hat.
+    EXPECT_NEAR((q.q1 - Vec2(r_max + 20.0, 0.0)).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(sum.max_violation_m, 20.0, 1e-9);
+    // It is the point of least violation over UAV-1's mobility disc.
+    double least = kInf;
+    for (int i = 0; i < 2000; ++i) {
+      const double a = 2.0 * M_PI * i / 2000;
+      for (double rr : {2.5, 5.0, 7.5, 10.0}) {
+        const Vec2 q1 = p.previous.q1 + rr * Vec2(std::cos(a), std::sin(a));
+        least = std::min(least, std::max(0.0, q1.norm() - r_max));
+      }
+    }
+    EXPECT_LE(sum.max_violation_m, least + 1e-9);
+    EXPECT_GE((q.q1 - q.q2).norm(), p.min_separation_m);
+    EXPECT_LE((q.q2 - p.previous.q2).norm(), p.max_step_m * (1 + kTol));
+    if (!move2) {
+      EXPECT_EQ(q.q2, p.previous.q2);
+    }
+    EXPECT_TRUE(std::isfinite(sum.crb_m2));
+  }
+}
+
+TEST(ScaOptimizer, UnreachableSnrFliesTowardTarget) {
+  const Scenario s;
+  SlotProblem p = BaseSlot();
+  p.snr_threshold_db = 80.0;  // not met even above the target
+  p.previous = {Vec2(60.0, 0.0), Vec2(0.0, 100.0)};
+  ScaSummary sum;
+  const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
+  EXPECT_FALSE(sum.feasible);
+  EXPECT_EQ(sum.unmet, SlotConstraint::kSnr);
+  EXPECT_NEAR((q.q1 - Vec2(50.0, 0.0)).norm(), 0.0, 1e-9);
+  EXPECT_TRUE(q.q2.allFinite());
+}
+
+TEST(ScaOptimizer, SnrAndSeparationConflictKeepsSeparation) {
+  const Scenario s;
+  // UAV-2 held 5 m from u_hat; the SNR disc (r_max = 20 m) lies within d_min
+  // of it, so every SNR-feasible q1 would collide.
+  SlotProblem p = BaseSlot();
+  p.snr_threshold_db = 25.0;
+  p.eps = EpsForRadius(s, 25.0, 20.0);
+  const double r_max = RMax(s, p);
+  ASSERT_NEAR(r_max, 20.0, 1e-6);
+  p.previous = {Vec2(-45.0, 10.0), Vec2(5.0, 0.0)};
+  p.move_uav2 = false;
+  ScaSummary sum;
+  const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
+  EXPECT_FALSE(sum.feasible);
+  EXPECT_EQ(sum.unmet, SlotConstraint::kSnr);
+  EXPECT_GE((q.q1 - q.q2).norm(), p.min_separation_m * (1 - kTol));
+  EXPECT_LE((q.q1 - p.previous.q1).norm(), p.max_step_m * (1 + kTol));
+  // Least SNR violation among the separation-keeping points of the disc.
+  double least = kInf;
+  for (int i = 0; i <= 400; ++i) {
+    for (int j = 0; j <= 400; ++j) {
+      const Vec2 q1 = p.previous.q1 + Vec2(-10.0 + 0.05 * i, -10.0 + 0.05 * j);
+      if ((q1 - p.previous.q1).norm() > p.max_step_m) continue;
+      if ((q1 - p.previous.q2).norm() < p.min_separation_m) continue;
+      least = std::min(least, q1.norm() - r_max);
+    }
+  }
+  EXPECT_NEAR(sum.max_violation_m, (q.q1.norm() - r_max), 1e-9);
+  EXPECT_LE(sum.max_violation_m, least + 1e-9);
+  EXPECT_GE(sum.max_violation_m, least - 0.1);
+}
+
+TEST(ScaOptimizer, SeparationOutOfReachFliesApart) {
+  const Scenario s;
+  SlotProblem p = BaseSlot();
+  p.snr_threshold_db.reset();
+  p.u_hat = Vec2(0.0, 60.0);
+  p.previous = {Vec2(0.0, 0.0), Vec2(15.0, 0.0)};  // 15 + 2 * 10 < 40
+  ScaSummary sum;
+  const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
+  EXPECT_FALSE(sum.feasible);
+  EXPECT_EQ(sum.termination, ScaTermination::kInfeasible);
+  EXPECT_EQ(sum.unmet, SlotConstraint::kSeparation);
+  EXPECT_NEAR((q.q1 - Vec2(-10.0, 0.0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((q.q2 - Vec2(25.0, 0.0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(sum.max_violation_m, 5.0, 1e-12);
+}
+
+TEST(ScaOptimizer, StartOnSeparationBoundaryIsHandled) {
+  const Scenario s;
+  for (bool move2 : {false, true}) {
+    SlotProblem p = BaseSlot();
+    p.u_hat = Vec2(100.0, 100.0);
+    p.previous = {Vec2(130.0, 110.0), Vec2(130.0, 150.0)};  // exactly d_min apart
+    p.move_uav2 = move2;
+    p.snr_threshold_db = 25.0;
+    p.eps = 0.0;
+    ScaSummary sum;
+    const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
+    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
+    EXPECT_EQ(sum.first_feasible_iterate, 0);
+    EXPECT_LE(sum.crb_m2, sum.crb_history_m2.front());
+    const ReferenceResult ref = ReferenceSolver(s).Solve(p);
+    ASSERT_TRUE(ref.found);
+    EXPECT_LE(Ratio(sum.crb_m2, ref.crb_m2), 1e-3);
+  }
+}
+
+TEST(ScaOptimizer, StartOnSnrDiscBoundaryIsHandled) {
+  const Scenario s;
+  for (bool move2 : {false, true}) {
+    SlotProblem p = BaseSlot();
+    p.u_hat = Vec2(100.0, 100.0);
+    p.snr_threshold_db = 30.0;
+    p.eps = EpsForRadius(s, 30.0, 45.0);
+    const double r_max = RMax(s, p);
+    p.previous = {p.u_hat + r_max * Vec2(0.6, 0.8), Vec2(40.0, 180.0)};
+    p.move_uav2 = move2;
+    ScaSummary sum;
+    const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
+    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
+    const ReferenceResult ref = ReferenceSolver(s).Solve(p);
+    ASSERT_TRUE(ref.found);
+    EXPECT_LE(Ratio(sum.crb_m2, ref.crb_m2), 1e-3);
+  }
+}
+
+TEST(ScaOptimizer, SingularStartsAreLeft) {
+  const Scenario s;
+  const ScaOptimizer sca(s, ScaOptions::FromScenario(s));
+  // UAV-1 directly over u_hat; then u_hat, UAV-1, UAV-2 collinear.
+  for (int variant = 0; variant < 2; ++variant) {
+    SlotProblem p = BaseSlot();
+    p.u_hat = Vec2(100.0, 100.0);
+    p.previous = variant == 0 ? UavPair{Vec2(100.0, 100.0), Vec2(100.0, 180.0)}
+                              : UavPair{Vec2(100.0, 60.0), Vec2(100.0, 180.0)};
+    p.snr_threshold_db = 25.0;
+    ScaSummary sum;
+    const UavPair q = sca.Solve(p, &sum);
+    EXPECT_EQ(sum.crb_history_m2.front(), kInf);
+    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(std::isfinite(sum.crb_m2));
+    EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
+  }
+}
+
+TEST(ScaOptimizer, HeldUavsAndDegenerateInputsNeverThrowOrNaN) {
+  const Scenario s;
+  const ScaOptimizer sca(s, ScaOptions::FromScenario(s));
+  SlotProblem p = BaseSlot();
+  p.u_hat = Vec2(100.0, 100.0);
+  p.previous = {Vec2(140.0, 100.0), Vec2(120.0, 200.0)};
+  // Nothing moves.
+  p.move_uav1 = p.move_uav2 = false;
+  ScaSummary sum;
+  UavPair q = sca.Solve(p, &sum);
+  EXPECT_EQ(q.q1, p.previous.q1);
+  EXPECT_EQ(q.q2, p.previous.q2);
+  EXPECT_TRUE(sum.feasible);
+  EXPECT_EQ(sum.crb_history_m2.size(), 1u);
+  // Only UAV-2 moves.
+  p.move_uav2 = true;
+  q = sca.Solve(p, &sum);
+  EXPECT_EQ(q.q1, p.previous.q1);
+  EXPECT_TRUE(sum.feasible);
+  EXPECT_LE(sum.crb_m2, sum.crb_history_m2.front());
+  // Zero step, zero separation, huge eps, both UAVs at one point.
+  SlotProblem d = BaseSlot();
+  d.max_step_m = 0.0;
+  q = sca.Solve(d, &sum);
+  EXPECT_TRUE(q.q1.allFinite() && q.q2.allFinite());
+  d = BaseSlot();
+  d.min_separation_m = 0.0;
+  d.snr_threshold_db = 25.0;
+  d.eps = 1.0;  // SNR out of reach everywhere
+  d.previous = {Vec2(5.0, 5.0), Vec2(5.0, 5.0)};
+  q = sca.Solve(d, &sum);
+  EXPECT_TRUE(q.q1.allFinite() && q.q2.allFinite());
+  EXPECT_FALSE(sum.feasible);
+  // Far away, huge coordinates.
+  d = BaseSlot();
+  d.previous = {Vec2(1e7, 0.0), Vec2(0.0, 1e7)};
+  d.snr_threshold_db.reset();
+  q = sca.Solve(d, &sum);
+  EXPECT_TRUE(q.q1.allFinite() && q.q2.allFinite());
+  EXPECT_TRUE(sum.feasible) << sum.message;
+}
+
+TEST(ScaOptimizer, InvalidProblemIsReportedNotThrown) {
+  const Scenario s;
+  const ScaOptimizer sca(s, ScaOptions::FromScenario(s));
+  SlotProblem p = BaseSlot();
+  p.previous = {Vec2(140.0, 100.0), Vec2(120.0, 200.0)};
+  p.u_hat = Vec2(std::nan(""), 0.0);
+  ScaSummary sum;
+  UavPair q = sca.Solve(p, &sum);
+  EXPECT_EQ(sum.termination, ScaTermination::kInvalidInput);
+  EXPECT_FALSE(sum.feasible);
+  EXPECT_NE(sum.message.find("u_hat"), std::string::npos) << sum.message;
+  EXPECT_EQ(q.q1, p.previous.q1);
+  p = BaseSlot();
+  p.eps = -1.0;
+  q = sca.Solve(p, &sum);
+  EXPECT_EQ(sum.termination, ScaTermination::kInvalidInput);
+  EXPECT_NE(sum.message.find("eps"), std::string::npos) << sum.message;
+  p = BaseSlot();
+  p.previous.q2 = Vec2(kInf, 0.0);
+  q = sca.Solve(p, &sum);
+  EXPECT_TRUE(q.q1.allFinite() && q.q2.allFinite());
+  EXPECT_EQ(sum.termination, ScaTermination::kInvalidInput);
+  ScaOptions bad;
+  bad.max_iterations = 0;
+  p = BaseSlot();
+  q = ScaOptimizer(s, bad).Solve(p, &sum);
+  EXPECT_EQ(sum.termination, ScaTermination::kInvalidInput);
+  EXPECT_NE(sum.message.find("max_iterations"), std::string::npos) << sum.message;
+}
+
+TEST(ScaOptions, IsValidRejectsBadOptionsNamingTheField) {
+  std::string why;
+  EXPECT_TRUE(ScaOptions().IsValid(&why));
+  ScaOptions o;
+  o.max_iterations = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_iterations"), std::string::npos) << why;
+  o = ScaOptions();
+  for (double tol : {0.0, -1e-4, 1.0, std::nan(""), kInf}) {
+    o.rel_tolerance = tol;
+    EXPECT_FALSE(o.IsValid(&why));
+    EXPECT_NE(why.find("rel_tolerance"), std::string::npos) << why;
+  }
+  o = ScaOptions();
+  o.surrogate = static_cast<ScaSurrogate>(7);
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("surrogate"), std::string::npos) << why;
+  o = ScaOptions();
+  o.max_restarts = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_restarts"), std::string::npos) << why;
+  EXPECT_FALSE(o.IsValid(nullptr));
+}
+
+TEST(ScaOptions, FromScenarioCopiesTheScaFields) {
+  Scenario s;
+  s.sca_max_iterations = 7;
+  s.sca_rel_tolerance = 3e-5;
+  s.sca_surrogate = ScaSurrogate::kLetter;
+  const ScaOptions o = ScaOptions::FromScenario(s);
+  EXPECT_EQ(o.max_iterations, 7);
+  EXPECT_EQ(o.rel_tolerance, 3e-5);
+  EXPECT_EQ(o.surrogate, ScaSurrogate::kLetter);
+}
+
+TEST(ScaOptimizer, ToStringNamesEveryValue) {
+  EXPECT_EQ(ToString(ScaTermination::kConverged), "converged");
+  EXPECT_EQ(ToString(ScaTermination::kMaxIterations), "max_iterations");
+  EXPECT_EQ(ToString(ScaTermination::kInfeasible), "infeasible");
+  EXPECT_EQ(ToString(ScaTermination::kInvalidInput), "invalid_input");
+  EXPECT_EQ(ToString(SlotConstraint::kNone), "none");
+  EXPECT_EQ(ToString(SlotConstraint::kMobility1), "mobility1");
+  EXPECT_EQ(ToString(SlotConstraint::kMobility2), "mobility2");
+  EXPECT_EQ(ToString(SlotConstraint::kSeparation), "separation");
+  EXPECT_EQ(ToString(SlotConstraint::kSnr), "snr");
+}
+
+TEST(ScaOptimizer, ConvergesOnLetterScenarioSlotAndAtHighReflectionPower) {
+  // The letter's first slot, and the same with |xi|^2 = 1 (CRB ~1e6 times
+  // smaller): the normalized objective makes the iteration behave the same.
+  for (double xi2 : {1e-6, 1.0}) {
+    Scenario s;
+    s.reflection_power = xi2;
+    SlotProblem p;
+    p.u_hat = s.target_start_m + s.slot_s * s.target_speed_mps * Vec2(M_SQRT1_2, M_SQRT1_2);
+    p.previous = {s.uav1_start_m, s.uav2_start_m};
+    p.snr_threshold_db = 25.0;
+    p.eps = 3e-7;
+    p.max_step_m = s.max_speed_mps * s.slot_s;
+    p.min_separation_m = s.min_separation_m;
+    ScaSummary sum;
+    const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
+    EXPECT_TRUE(sum.feasible);
+    EXPECT_EQ(sum.termination, ScaTermination::kConverged) << sum.message;
+    EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
+    const ReferenceResult ref = ReferenceSolver(s).Solve(p);
+    EXPECT_LE(Ratio(sum.crb_m2, ref.crb_m2), 1e-3);
+    std::printf("|xi|^2 = %g: %s (%.0f us)\n", xi2, sum.message.c_str(), sum.solve_time_us);
+  }
+}
+
+// --- SlotEvaluator ---
+
+TEST(SlotEvaluator, ViolationsOfTheOriginalConstraints) {
+  const Scenario s;
+  SlotProblem p = BaseSlot();
+  p.previous = {Vec2(30.0, 0.0), Vec2(-30.0, 0.0)};
+  p.snr_threshold_db = 25.0;
+  p.eps = EpsForRadius(s, 25.0, 35.0);
+  const SlotEvaluator ev(s, p);
+  ASSERT_TRUE(ev.disc().is_disc);
+  EXPECT_NEAR(ev.disc().r_max_m, 35.0, 1e-6);
+  // UAV-1 13 m out (3 m too far), UAV-2 5 m (fine), 68 m apart (fine),
+  // 43 m from u_hat (8 m outside the SNR disc).
+  UavPair q2{Vec2(43.0, 0.0), Vec2(-25.0, 0.0)};
+  SlotViolations v = ev.Violations(q2);
+  EXPECT_NEAR(v.mobility1_m, 3.0, 1e-12);
+  EXPECT_NEAR(v.mobility2_m, 0.0, 1e-12);
+  EXPECT_NEAR(v.separation_m, 0.0, 1e-12);
+  EXPECT_NEAR(v.snr_m, 43.0 - ev.disc().r_max_m, 1e-9);
+  EXPECT_FALSE(v.snr_met);
+  EXPECT_LT(v.snr_margin_db, 0.0);
+  EXPECT_EQ(v.Worst(), SlotConstraint::kSnr);
+  EXPECT_FALSE(ev.IsFeasible(q2));
+  q2.q1 = Vec2(35.0, 0.0);
+  q2.q2 = Vec2(0.0, 0.0);  // 35 m apart: 5 m short; UAV-2 30 m out: 20 too far
+  v = ev.Violations(q2);
+  EXPECT_NEAR(v.separation_m, 5.0, 1e-12);
+  EXPECT_NEAR(v.mobility2_m, 20.0, 1e-12);
+  EXPECT_EQ(v.Worst(), SlotConstraint::kMobility2);
+  // A feasible point, and the relative tolerance on each boundary.
+  q2 = {Vec2(30.0, 10.0), Vec2(-30.0, 0.0)};
+  EXPECT_TRUE(ev.IsFeasible(q2));
+  EXPECT_EQ(ev.Violations(q2).Worst(), SlotConstraint::kNone);
+  EXPECT_GT(ev.Violations(q2).snr_margin_db, 0.0);
+  q2.q1 = Vec2(30.0, 10.0 * (1.0 + 0.5e-9));
+  EXPECT_TRUE(ev.IsFeasible(q2));
+  q2.q1 = Vec2(30.0, 10.0 * (1.0 + 2e-9));
+  EXPECT_FALSE(ev.IsFeasible(q2));
+  // Held UAV must stay exactly.
+  SlotProblem held = p;
+  held.move_uav2 = false;
+  const SlotEvaluator ev2(s, held);
+  EXPECT_NEAR(ev2.Violations({Vec2(30.0, 0.0), Vec2(-29.0, 0.0)}).mobility2_m, 1.0, 1e-12);
+  // CRB objective at u_hat.
+  EXPECT_DOUBLE_EQ(ev.Crb(p.previous), CrbModel(s).Crb(p.u_hat, p.previous));
+}
+
+TEST(SlotEvaluator, SnrOffAndUnreachable) {
+  const Scenario s;
+  SlotProblem p = BaseSlot();
+  p.previous = {Vec2(30.0, 0.0), Vec2(-30.0, 0.0)};
+  p.snr_threshold_db.reset();
+  const SlotEvaluator off(s, p);
+  EXPECT_FALSE(off.snr_on());
+  EXPECT_TRUE(off.Violations({Vec2(1e5, 0.0), Vec2(-30.0, 0.0)}).snr_met);
+  p.snr_threshold_db = 90.0;
+  const SlotEvaluator unreachable(s, p);
+  EXPECT_FALSE(unreachable.disc().reachable);
+  EXPECT_TRUE(unreachable.snr_intervals_m().empty());
+  const SlotViolations v = unreachable.Violations(p.previous);
+  EXPECT_FALSE(v.snr_met);
+  EXPECT_NEAR(v.snr_m, 30.0, 1e-12);
+  EXPECT_FALSE(unreachable.IsFeasible(p.previous));
+}
+
+TEST(SlotEvaluator, NonDiscSetAgreesWithTheGainCondition) {
+  // With the letter's acos angle and a small path-loss exponent the gain
+  // rises with distance first (the LoS probability grows faster than the
+  // path loss): the robust set is an annulus, not a disc.
+  Scenario s;
+  s.los_angle = LosAngle::kLetter;
+  s.path_loss_exponent = 1.0;
+  const ChannelModel ch(s);
+  SlotProblem p = BaseSlot();
+  p.snr_threshold_db = 25.0;
+  // Required |h| = the gain at 60 m horizontal distance, so 60 m is feasible.
+  const double h1 = s.altitude1_m;
+  const double t = DbToLinear(25.0) * ch.comm_noise_w() / ch.tx_power_w();
+  p.eps = std::sqrt(ch.Gain(std::sqrt(60.0 * 60.0 + h1 * h1))) * 0.999 - std::sqrt(t);
+  ASSERT_GT(p.eps, 0.0);
+  const SlotEvaluator ev(s, p);
+  ASSERT_TRUE(ev.snr_on());
+  ASSERT_FALSE(ev.disc().is_disc);
+  ASSERT_FALSE(ev.snr_intervals_m().empty());
+  EXPECT_GT(ev.snr_intervals_m().front().first, 0.0);
+  for (double r = 0.0; r < 2000.0; r += 0.37) {
+    const bool in = ev.SnrDistanceViolation_m(r) == 0.0;
+    const bool gain_ok = ev.ChannelNorm(r) >= ev.required_channel_norm();
+    // Away from interval ends the two descriptions agree.
+    bool near_edge = false;
+    for (const auto& [lo, hi] : ev.snr_intervals_m()) {
+      near_edge = near_edge || std::abs(r - lo) < 1e-6 || std::abs(r - hi) < 1e-6;
+    }
+    if (!near_edge) {
+      EXPECT_EQ(in, gain_ok) << "r = " << r;
+    }
+  }
+  // The SCA meets the gain condition there too.
+  p.previous = {Vec2(58.0, 0.0), Vec2(-20.0, 70.0)};
+  ScaSummary sum;
+  const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
+  EXPECT_TRUE(sum.feasible) << sum.message;
+  EXPECT_TRUE(SlotEvaluator(s, p).IsFeasible(q));
+  EXPECT_GE(SlotEvaluator(s, p).ChannelNorm((q.q1 - p.u_hat).norm()),
+            ev.required_channel_norm() * (1.0 - kTol));
+  const ReferenceResult ref = ReferenceSolver(s).Solve(p);
+  ASSERT_TRUE(ref.found);
+  EXPECT_LE(Ratio(sum.crb_m2, ref.crb_m2), 1e-3);
+}
+
+TEST(SlotProblem, IsValidNamesTheField) {
+  std::string why;
+  SlotProblem p;
+  EXPECT_TRUE(IsValid(p, &why));
+  p.max_step_m = -1.0;
+  EXPECT_FALSE(IsValid(p, &why));
+  EXPECT_NE(why.find("max_step_m"), std::string::npos) << why;
+  p = SlotProblem();
+  p.min_separation_m = std::nan("");
+  EXPECT_FALSE(IsValid(p, &why));
+  EXPECT_NE(why.find("min_separation_m"), std::string::npos) << why;
+  p = SlotProblem();
+  p.snr_threshold_db = kInf;
+  EXPECT_FALSE(IsValid(p, &why));
+  EXPECT_NE(why.find("snr_threshold_db"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace bisac
