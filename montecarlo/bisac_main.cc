@@ -1,22 +1,85 @@
 // The bisac command line (CLI11). Subcommands:
-//   eval   the model at one geometry (JSON)
+//   eval      the model at one geometry (JSON)
+//   episode   one closed-loop episode of a scheme, traced per slot (CSV)
+//   run       a Monte Carlo campaign (TOML) -> DIR/summary.csv, timing.csv,
+//             trajectories.csv, meta.json
+//   calibrate-psi  the fixed-point calibration of psi (SPEC section 3)
+// Bad arguments print one line naming the argument and exit with status 2.
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
+#include "core/episode.h"
+#include "montecarlo/atomic_file.h"
+#include "montecarlo/campaign.h"
+#include "montecarlo/episode_command.h"
 #include "montecarlo/eval_command.h"
+#include "montecarlo/progress.h"
+#include "montecarlo/psi_calibration.h"
+#include "montecarlo/runner.h"
 #include "montecarlo/scenario_file.h"
+#include "montecarlo/signals.h"
+#include "montecarlo/summary_writer.h"
 
 namespace {
 
 constexpr int kUsageError = 2;
+constexpr int kRuntimeError = 1;
+
+// Exit status of a run stopped by a signal: 128 + signal (130 SIGINT, 143 SIGTERM).
+int Interrupted(const std::string& cmd, const std::string& what) {
+  const int sig = bisac::InterruptSignal();
+  std::cerr << "bisac " << cmd << ": interrupted by " << bisac::SignalName(sig) << ": " << what
+            << "\n";
+  return 128 + sig;
+}
 
 int Usage(const std::string& cmd, const std::string& message) {
   std::cerr << "bisac " << cmd << ": error: " << message << "\n";
   return kUsageError;
 }
+
+// Options every model subcommand shares: the scenario file and the overrides.
+struct ScenarioArgs {
+  std::string scenario_path;
+  std::string gamma_text;
+  std::optional<double> pt_dbm;
+
+  void Add(CLI::App* cmd, bool with_pt) {
+    cmd->add_option("--scenario", scenario_path, "scenario TOML file (default: the paper scenario)");
+    cmd->add_option("--gamma-c-db", gamma_text, "SNR threshold gamma_c [dB] or 'off' (default: scenario)");
+    if (with_pt) cmd->add_option("--pt-dbm", pt_dbm, "transmit power Pt [dBm] (default: scenario)");
+  }
+
+  // Loads and validates; on failure sets *why to the message.
+  bool Resolve(bisac::Scenario* s, std::string* why) const {
+    if (!scenario_path.empty() && !bisac::LoadScenarioFile(scenario_path, s, why)) {
+      *why = "--scenario: " + *why;
+      return false;
+    }
+    if (!gamma_text.empty() && !bisac::ParseGammaC(gamma_text, "--gamma-c-db", &s->snr_threshold_db, why)) {
+      return false;
+    }
+    if (pt_dbm) {
+      if (!std::isfinite(*pt_dbm)) {
+        *why = "--pt-dbm = " + std::to_string(*pt_dbm) + ": must be a finite number [dBm]";
+        return false;
+      }
+      s->tx_power_dbm = *pt_dbm;
+    }
+    std::string inner;
+    if (!s->IsValid(&inner)) {
+      *why = "scenario: " + inner;
+      return false;
+    }
+    return true;
+  }
+};
 
 }  // namespace
 
@@ -25,15 +88,71 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   // --- eval ---
-  std::string u_text, q1_text, q2_text, gamma_text, scenario_path;
+  ScenarioArgs eval_args;
+  std::string u_text, q1_text, q2_text;
   double eps = 0.0;
   CLI::App* eval = app.add_subcommand("eval", "CRB, FIM, SNR and robust-SNR radius at one geometry (JSON)");
   eval->add_option("--u", u_text, "target position X,Y [m]")->required();
   eval->add_option("--q1", q1_text, "UAV-1 (transmitter) position X,Y [m]")->required();
   eval->add_option("--q2", q2_text, "UAV-2 (receiver) position X,Y [m]")->required();
   eval->add_option("--eps", eps, "channel-error bound epsilon (>= 0)");
-  eval->add_option("--gamma-c-db", gamma_text, "SNR threshold [dB] or 'off' (default: scenario)");
-  eval->add_option("--scenario", scenario_path, "scenario TOML file (default: the paper scenario)");
+  eval_args.Add(eval, /*with_pt=*/true);
+
+  // --- episode ---
+  ScenarioArgs episode_args;
+  std::string scheme_text = "maneuverable", fixed_text = "f1", trace_path;
+  std::int64_t seed = 1, trial = 0;
+  CLI::App* episode = app.add_subcommand("episode", "one closed-loop episode of a scheme (per-slot CSV trace)");
+  episode->add_option("--scheme", scheme_text, "static | semi_dynamic | maneuverable | non_robust");
+  episode->add_option("--fixed", fixed_text, "semi_dynamic UAV-2 placement: f1 | f2");
+  episode->add_option("--seed", seed, "campaign seed >= 0 (common random numbers across schemes)")
+      ->check(CLI::NonNegativeNumber);
+  episode->add_option("--trial", trial, "trial index >= 0 within the seed")->check(CLI::NonNegativeNumber);
+  episode->add_option("--trace", trace_path, "output CSV, one row per slot")->required();
+  episode_args.Add(episode, /*with_pt=*/true);
+
+  // --- convergence ---
+  ScenarioArgs conv_args;
+  std::vector<double> conv_pt = {30.0, 35.0, 40.0, 45.0};
+  int conv_slot = 2;
+  std::int64_t conv_seed = 1;
+  std::string conv_out;
+  CLI::App* conv = app.add_subcommand(
+      "convergence", "CRB at every SCA iterate of one slot, per transmit power (the letter's Fig. 2; CSV)");
+  conv->add_option("--pt-dbm", conv_pt, "transmit powers Pt [dBm]")->delimiter(',');
+  conv->add_option("--slot", conv_slot, "slot n >= 2 of the maneuverable episode");
+  conv->add_option("--seed", conv_seed, "campaign seed >= 0 (trial 0)")->check(CLI::NonNegativeNumber);
+  conv->add_option("--out", conv_out, "output CSV")->required();
+  conv_args.Add(conv, /*with_pt=*/false);
+
+  // --- run ---
+  std::string campaign_path, out_dir;
+  int run_threads = 2;
+  std::optional<std::int64_t> run_trials, run_seed;  // signed: "-5" is an error, not 2^64 - 5
+  bool run_quiet = false;
+  CLI::App* run = app.add_subcommand("run", "a Monte Carlo campaign (TOML): summary.csv, timing.csv, trajectories.csv, meta.json");
+  run->add_option("campaign", campaign_path, "campaign TOML file")->required();
+  run->add_option("--out", out_dir, "output folder (default: the campaign's output)");
+  run->add_option("--threads", run_threads, "OpenMP threads (default 2; results do not depend on it)");
+  run->add_option("--trials", run_trials, "trials per sweep point (default: the campaign's; calibration_trials unchanged)");
+  run->add_option("--seed", run_seed, "campaign seed (default: the campaign's)");
+  run->add_flag("--quiet", run_quiet, "no progress on stderr");
+
+  // --- calibrate-psi ---
+  ScenarioArgs cal_args;
+  std::int64_t cal_trials = 200, cal_seed = 1;  // signed: "-5" is an error, not 2^64 - 5
+  std::optional<double> cal_p;
+  int cal_threads = 2;
+  bool cal_quiet = false;
+  std::string cal_json;
+  CLI::App* calibrate = app.add_subcommand("calibrate-psi", "fixed-point calibration of psi (SPEC section 3) on the maneuverable scheme");
+  calibrate->add_option("--trials", cal_trials, "trials per iteration (default 200)");
+  calibrate->add_option("--p", cal_p, "quantile / confidence p (default: the scenario's confidence_p, 0.95)");
+  calibrate->add_option("--seed", cal_seed, "seed of the calibration trials (default 1)");
+  calibrate->add_option("--threads", cal_threads, "OpenMP threads (default 2)");
+  calibrate->add_option("--json", cal_json, "also write the result as JSON to this file");
+  calibrate->add_flag("--quiet", cal_quiet, "no progress on stderr");
+  cal_args.Add(calibrate, /*with_pt=*/true);
 
   try {
     app.parse(argc, argv);
@@ -47,12 +166,10 @@ int main(int argc, char** argv) {
     return Usage(sub, e.what());
   }
 
+  std::string why;
   if (eval->parsed()) {
     bisac::Scenario s;
-    std::string why;
-    if (!scenario_path.empty() && !bisac::LoadScenarioFile(scenario_path, &s, &why)) {
-      return Usage("eval", "--scenario: " + why);
-    }
+    if (!eval_args.Resolve(&s, &why)) return Usage("eval", why);
     bisac::EvalInput in;
     if (!bisac::ParseVec2(u_text, "--u", &in.u_m, &why) ||
         !bisac::ParseVec2(q1_text, "--q1", &in.q1_m, &why) ||
@@ -63,11 +180,142 @@ int main(int argc, char** argv) {
       return Usage("eval", "--eps = " + std::to_string(eps) + ": must be a finite number >= 0");
     }
     in.eps = eps;
-    if (!gamma_text.empty() && !bisac::ParseGammaC(gamma_text, "--gamma-c-db", &s.snr_threshold_db, &why)) {
-      return Usage("eval", why);
-    }
     std::cout << bisac::Evaluate(s, in).dump(2) << "\n";
     return 0;
+  }
+
+  if (episode->parsed()) {
+    bisac::Scenario s;
+    if (!episode_args.Resolve(&s, &why)) return Usage("episode", why);
+    bisac::SchemeConfig scheme;
+    if (!bisac::FromString(scheme_text, &scheme.scheme)) {
+      return Usage("episode", "--scheme = '" + scheme_text +
+                                  "': must be static, semi_dynamic, maneuverable or non_robust");
+    }
+    if (!bisac::FromString(fixed_text, &scheme.fixed)) {
+      return Usage("episode", "--fixed = '" + fixed_text + "': must be f1 or f2");
+    }
+    const bisac::Episode runner(s, scheme);
+    const std::vector<bisac::SlotRecord> slots = runner.Run(static_cast<std::uint64_t>(seed), static_cast<std::uint64_t>(trial));
+    if (!bisac::WriteFileAtomically(trace_path, bisac::EpisodeCsv(slots), &why)) {
+      std::cerr << "bisac episode: error: " << why << "\n";
+      return kRuntimeError;
+    }
+    std::cerr << bisac::EpisodeSummaryText(scheme, slots);
+    return 0;
+  }
+  if (conv->parsed()) {
+    bisac::Scenario s;
+    if (!conv_args.Resolve(&s, &why)) return Usage("convergence", why);
+    if (conv_slot < 2) {
+      return Usage("convergence", "--slot = " + std::to_string(conv_slot) + ": must be an integer >= 2");
+    }
+    for (double pt : conv_pt) {
+      if (!std::isfinite(pt)) return Usage("convergence", "--pt-dbm: every power must be a finite number [dBm]");
+    }
+    if (!bisac::WriteFileAtomically(conv_out, bisac::ConvergenceCsv(s, conv_pt, conv_slot, static_cast<std::uint64_t>(conv_seed), 0), &why)) {
+      std::cerr << "bisac convergence: error: " << why << "\n";
+      return kRuntimeError;
+    }
+    return 0;
+  }
+
+  if (run->parsed()) {
+    bisac::Campaign campaign;
+    if (!bisac::LoadCampaignFile(campaign_path, &campaign, &why)) return Usage("run", why);
+    if (run_threads < 1) {
+      return Usage("run", "--threads = " + std::to_string(run_threads) + ": must be an integer >= 1");
+    }
+    if (run_trials) {
+      if (*run_trials < 1) {
+        return Usage("run", "--trials = " + std::to_string(*run_trials) + ": must be an integer >= 1");
+      }
+      campaign.trials = static_cast<std::uint64_t>(*run_trials);
+    }
+    if (run_seed) {
+      if (*run_seed < 0) {
+        return Usage("run", "--seed = " + std::to_string(*run_seed) + ": must be an integer >= 0");
+      }
+      campaign.seed = static_cast<std::uint64_t>(*run_seed);
+    }
+    if (!campaign.IsValid(&why)) return Usage("run", why);
+    const std::string dir = out_dir.empty() ? campaign.output_dir : out_dir;
+
+    bisac::InstallInterruptHandlers();
+    bisac::RunOptions options;
+    options.threads = run_threads;
+    options.progress = !run_quiet && bisac::StderrIsTerminal();
+    options.stop = &bisac::InterruptFlag();
+    bisac::CampaignSummary summary;
+    bisac::RunStatus status;
+    try {
+      status = bisac::RunCampaign(campaign, options, &summary, &why);
+    } catch (const std::exception& e) {
+      std::cerr << "bisac run: error: " << e.what() << "; nothing written\n";
+      return kRuntimeError;
+    }
+    if (status == bisac::RunStatus::kInvalid) return Usage("run", why);
+    if (status == bisac::RunStatus::kInterrupted || bisac::InterruptSignal() != 0) {
+      return Interrupted("run", "stopped; nothing written to " + dir);
+    }
+    if (!bisac::WriteCampaignOutputs(dir, summary, &why)) {
+      std::cerr << "bisac run: error: " << why << "\n";
+      return kRuntimeError;
+    }
+    if (!run_quiet) {
+      std::cerr << fmt::format("bisac run: {}: {} point(s) x {} scheme(s) x {} trials, psi {:.6g}{}, "
+                               "{:.1f} s; wrote {}/summary.csv, timing.csv, trajectories.csv, meta.json\n",
+                               campaign.name, summary.points.size(), campaign.schemes.size(),
+                               campaign.trials, summary.psi, summary.calibration ? " (calibrated)" : "",
+                               summary.wall_s, dir);
+    }
+    return 0;
+  }
+
+  if (calibrate->parsed()) {
+    bisac::Scenario s;
+    if (!cal_args.Resolve(&s, &why)) return Usage("calibrate-psi", why);
+    if (cal_trials < 1) {
+      return Usage("calibrate-psi", "--trials = " + std::to_string(cal_trials) + ": must be an integer >= 1");
+    }
+    if (cal_seed < 0) {
+      return Usage("calibrate-psi", "--seed = " + std::to_string(cal_seed) + ": must be an integer >= 0");
+    }
+    bisac::PsiCalibrationOptions options;
+    options.trials = static_cast<std::uint64_t>(cal_trials);
+    options.p = cal_p ? *cal_p : s.confidence_p;
+    options.seed = static_cast<std::uint64_t>(cal_seed);
+    options.threads = cal_threads;
+    if (!options.IsValid(&why)) return Usage("calibrate-psi", "--" + why);
+    bisac::InstallInterruptHandlers();
+    options.stop = &bisac::InterruptFlag();
+    bisac::ProgressMeter progress(!cal_quiet && bisac::StderrIsTerminal(), options.trials);
+    options.progress = &progress;
+    bisac::PsiCalibration result;
+    const bisac::RunStatus status = bisac::CalibratePsi(s, options, &result, &why);
+    progress.Finish();
+    if (status == bisac::RunStatus::kInvalid) return Usage("calibrate-psi", why);
+    if (status == bisac::RunStatus::kInterrupted) return Interrupted("calibrate-psi", "stopped");
+    std::cout << fmt::format("psi = {:.17g}\n", result.psi);
+    std::cout << fmt::format("converged: {} after {} iteration(s) (stop when psi changes by < {} %)\n",
+                             result.converged ? "yes" : "NO", result.iterations.size(),
+                             100.0 * result.rel_tolerance);
+    for (std::size_t k = 0; k < result.iterations.size(); ++k) {
+      const bisac::PsiIteration& it = result.iterations[k];
+      std::cout << fmt::format("  iteration {}: psi_in = {:.6g}, {}-quantile of |dh|/|M|_F = {:.6g}, "
+                               "coverage = {:.4f} +- {:.4f}\n",
+                               k + 1, it.psi_in, result.p, it.quantile, it.coverage, it.coverage_se);
+    }
+    std::cout << fmt::format("coverage P(|dh| <= eps) = {:.6f} +- {:.6f} (standard error clustered by trial; "
+                             "p = {}, {} trials x {} slots, seed {})\n",
+                             result.coverage, result.coverage_se, result.p, result.trials,
+                             result.slots / std::max<std::uint64_t>(result.trials, 1), result.seed);
+    if (!cal_json.empty() &&
+        !bisac::WriteFileAtomically(cal_json, result.ToJson().dump(2) + "\n", &why)) {
+      std::cerr << "bisac calibrate-psi: error: " << why << "\n";
+      return kRuntimeError;
+    }
+    return result.converged ? 0 : kRuntimeError;
   }
   return 0;
 }

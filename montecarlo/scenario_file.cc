@@ -88,7 +88,7 @@ const std::vector<Field>& Fields() {
       BISAC_REAL(psi, "a number >= 0"),
       BISAC_CHOICE(channel_error_bound, "\"psi\" or \"per_slot\""),
       BISAC_INT(sca_max_iterations, "an integer >= 1"),
-      BISAC_REAL(sca_rel_tolerance, "a number > 0"),
+      BISAC_REAL(sca_rel_tolerance, "a number in (0, 1)"),
       BISAC_CHOICE(sca_surrogate, "\"proximal\" or \"letter\""),
   };
   return fields;

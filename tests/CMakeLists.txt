@@ -10,5 +10,30 @@ function(bisac_add_test name)
 endfunction()
 
 # Core model (issue 2).
+bisac_add_test(channel_test)
+bisac_add_test(channel_error_test)
+bisac_add_test(measurement_test)
+bisac_add_test(crb_test)
+bisac_add_test(ekf_test)
+bisac_add_test(robust_snr_test)
+bisac_add_test(random_test)
+bisac_add_test(scenario_test)
+bisac_add_test(eval_command_test)
+add_dependencies(eval_command_test bisac)  # runs the binary
 # Optimizer and schemes (issue 3).
+bisac_add_test(sca_optimizer_test)
+bisac_add_test(reference_solver_test)
 # Monte Carlo runner (issue 4).
+bisac_add_test(statistics_test)
+bisac_add_test(scheme_statistics_test)
+bisac_add_test(runner_test)
+add_dependencies(runner_test bisac)  # runs the binary
+bisac_add_test(interrupt_test)
+add_dependencies(interrupt_test bisac)  # runs the binary
+bisac_add_test(calibration_test)
+add_dependencies(calibration_test bisac)  # runs the binary
+bisac_add_test(pcrb_bound_test)
+bisac_add_test(nees_consistency_test)
+bisac_add_test(outage_test)
+bisac_add_test(campaign_test)
+add_dependencies(campaign_test bisac)  # runs the binary

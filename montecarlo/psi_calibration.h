@@ -1,0 +1,80 @@
+// Fixed-point calibration of the channel-error scale psi (SPEC section 3).
+//
+// psi is the p-quantile of r = |dh| / |M[n|n-1]|_F over the slots n >= 2 of
+// closed-loop episodes of the maneuverable scheme. The episodes depend on psi
+// (eps = psi |M|_F shapes the robust SNR constraint, hence the trajectories),
+// so the calibration iterates:
+//
+//   run `trials` episodes with psi_k; q_k = p-quantile of r over their slots;
+//   stop when |q_k - psi_k| < tol psi_k (tol = 1 %): the result is psi_k, the
+//   value the episodes were run with; otherwise psi_{k+1} = q_k.
+//
+// The reported coverage is P(|dh| <= eps) on the slots of the final run (eps
+// = psi_k |M|_F as the episodes used it), with its standard error clustered by
+// trial (the unit is the trial's fraction of covered slots: slots within a
+// trial are correlated). Every iteration uses the same (seed, trial) streams
+// (common random numbers), so the iteration is a deterministic map.
+//
+// The quantile comes from a fixed-bin histogram of log10 r (bins of 0.0005
+// decade, a relative resolution of 0.06 % at the bin centre), not a sort.
+#ifndef BISAC_MONTECARLO_PSI_CALIBRATION_H_
+#define BISAC_MONTECARLO_PSI_CALIBRATION_H_
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/scenario.h"
+#include "montecarlo/progress.h"
+#include "montecarlo/run_status.h"
+
+namespace bisac {
+
+struct PsiCalibrationOptions {
+  std::uint64_t trials = 200;
+  double p = 0.95;              // the quantile (also the scenario's confidence_p)
+  std::uint64_t seed = 1;
+  int threads = 2;
+  int max_iterations = 20;
+  double rel_tolerance = 0.01;  // stop when psi changes by less than 1 %
+  const std::atomic<int>* stop = nullptr;  // interrupt flag (may be null)
+  ProgressMeter* progress = nullptr;       // may be null
+
+  bool IsValid(std::string* why) const;
+};
+
+struct PsiIteration {
+  double psi_in = 0.0;       // psi the episodes ran with
+  double quantile = 0.0;     // p-quantile of |dh| / |M|_F on their slots
+  double coverage = 0.0;     // P(|dh| <= psi_in |M|_F)
+  double coverage_se = 0.0;  // clustered by trial
+};
+
+struct PsiCalibration {
+  double psi = 0.0;          // the calibrated psi (psi_in of the last iteration)
+  bool converged = false;    // the last iteration changed psi by < tolerance
+  double coverage = 0.0;     // of the last iteration
+  double coverage_se = 0.0;
+  double p = 0.0;
+  std::uint64_t trials = 0;
+  std::uint64_t slots = 0;   // slots per iteration (trials x (N - 1))
+  std::uint64_t seed = 0;
+  double rel_tolerance = 0.0;
+  std::string histogram;     // the bin layout of the ratio histogram
+  std::vector<PsiIteration> iterations;
+
+  nlohmann::json ToJson() const;
+};
+
+// Calibrates psi for `scenario` (its psi is the starting value; its
+// channel_error_bound must be psi). kInvalid sets *why; kInterrupted (through
+// options.stop) leaves *out incomplete.
+RunStatus CalibratePsi(const Scenario& scenario, const PsiCalibrationOptions& options,
+                       PsiCalibration* out, std::string* why = nullptr);
+
+}  // namespace bisac
+
+#endif  // BISAC_MONTECARLO_PSI_CALIBRATION_H_

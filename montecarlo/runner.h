@@ -1,0 +1,89 @@
+// The Monte Carlo runner (issue 4): every scheme of a campaign at every sweep
+// point, over the campaign's trials, reduced to per-slot statistics.
+//
+// Trials run in fixed blocks of kTrialBlockSize (trial_blocks.h): within a
+// block the (trial, scheme) episodes run in parallel into a buffer; the buffer
+// is reduced in trial order into a block partial (one SchemeStatistics per
+// scheme, a mergeable value type); block partials are merged in block order
+// into the point's total. All schemes of a trial share its truth and
+// measurement draws (Episode::Run(seed, trial)). The summary is therefore
+// bit-identical for any thread count; only timing differs.
+#ifndef BISAC_MONTECARLO_RUNNER_H_
+#define BISAC_MONTECARLO_RUNNER_H_
+
+#include <atomic>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/episode.h"
+#include "montecarlo/campaign.h"
+#include "montecarlo/psi_calibration.h"
+#include "montecarlo/run_status.h"
+#include "montecarlo/scheme_statistics.h"
+
+namespace bisac {
+
+struct RunOptions {
+  int threads = 2;
+  bool progress = false;                   // progress line on stderr
+  const std::atomic<int>* stop = nullptr;  // interrupt flag (may be null)
+
+  bool IsValid(std::string* why) const;
+};
+
+// One trial of one scheme at one point, kept only when the campaign asks
+// (per_trial = true): averages over slots 2..N.
+struct PerTrialRow {
+  std::size_t point = 0;
+  std::size_t scheme = 0;
+  std::uint64_t trial = 0;
+  double mse_pos_m2 = 0.0;
+  double mse_vel_m2ps2 = 0.0;
+  double max_err_pos_m = 0.0;
+  double nees_mean = 0.0;
+  double coverage = 0.0;
+  double outage = 0.0;  // NaN when gamma_c is off
+  int infeasible_slots = 0;
+};
+
+struct SchemeSummary {
+  SchemeConfig scheme;
+  std::vector<SummaryRow> rows;   // slots 1..N, then the `all` row
+  std::vector<SlotRecord> trace;  // trial 0, every slot (trajectories.csv)
+
+  const SummaryRow& Slot(int n) const { return rows.at(static_cast<std::size_t>(n - 1)); }
+  const SummaryRow& All() const { return rows.back(); }
+};
+
+struct PointSummary {
+  std::vector<std::string> values;  // one per sweep key (SweepValue::Text)
+  Scenario scenario;                // the point's resolved scenario
+  std::vector<SchemeSummary> schemes;  // in campaign order
+  double wall_s = 0.0;
+};
+
+struct CampaignSummary {
+  Campaign campaign;                        // as run
+  std::vector<std::string> sweep_keys;
+  std::vector<PointSummary> points;         // cartesian order
+  double psi = 0.0;                         // psi of the base scenario, as used
+  std::optional<PsiCalibration> calibration;  // when psi = "calibrate"
+  int threads = 0;
+  double wall_s = 0.0;
+  double calibration_wall_s = 0.0;
+  std::vector<PerTrialRow> per_trial;       // only with campaign.per_trial
+
+  // The scheme `label` at the point whose values are `values`; null if none.
+  const SchemeSummary* Find(const std::vector<std::string>& values,
+                            const std::string& label) const;
+};
+
+// Runs the campaign (calibrating psi first when asked). kInterrupted when
+// options.stop was set: *summary is then incomplete and must not be written.
+RunStatus RunCampaign(const Campaign& campaign, const RunOptions& options,
+                      CampaignSummary* summary, std::string* why = nullptr);
+
+}  // namespace bisac
+
+#endif  // BISAC_MONTECARLO_RUNNER_H_

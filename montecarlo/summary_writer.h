@@ -1,0 +1,40 @@
+// The files of a campaign run (issue 4), all written atomically into DIR:
+//
+//   summary.csv       long format, one row per scheme x sweep point x slot
+//                     (slot `all` = slots 2..N); deterministic: byte-identical
+//                     for any thread count
+//   timing.csv        solver time per slot and wall time per point (not
+//                     deterministic, hence apart)
+//   trajectories.csv  trial 0 of every scheme x point, slot by slot (the
+//                     `bisac episode` trace columns, prefixed)
+//   trials.csv        one row per scheme x point x trial (per_trial = true)
+//   meta.json         the resolved campaign, psi (and its calibration), seed,
+//                     threads, trials, block size, histogram layouts, git
+//                     commit, library versions, wall time
+#ifndef BISAC_MONTECARLO_SUMMARY_WRITER_H_
+#define BISAC_MONTECARLO_SUMMARY_WRITER_H_
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "montecarlo/runner.h"
+
+namespace bisac {
+
+// The summary.csv header: scheme,fixed,<sweep keys>,slot,<statistics>.
+std::string SummaryCsvHeader(const CampaignSummary& s);
+std::string SummaryCsv(const CampaignSummary& s);
+std::string TimingCsv(const CampaignSummary& s);
+std::string TrajectoriesCsv(const CampaignSummary& s);
+std::string PerTrialCsv(const CampaignSummary& s);
+nlohmann::json MetaJson(const CampaignSummary& s);
+
+// Creates `dir` (and parents) and writes every file atomically: each is
+// written to a temporary name and renamed. False with *why on failure.
+bool WriteCampaignOutputs(const std::string& dir, const CampaignSummary& s,
+                          std::string* why);
+
+}  // namespace bisac
+
+#endif  // BISAC_MONTECARLO_SUMMARY_WRITER_H_

@@ -1,0 +1,129 @@
+// Test helpers for the Monte Carlo runner suites: a scratch folder, files,
+// and the `bisac` binary run as a child process (stderr captured).
+#ifndef BISAC_TESTS_BISAC_PROCESS_H_
+#define BISAC_TESTS_BISAC_PROCESS_H_
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace bisac::testing {
+
+inline std::string BisacBinary() { return BISAC_BINARY_DIR "/montecarlo/bisac"; }
+
+// A fresh folder under the system temp dir, removed with its contents.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const std::string& tag) {
+    std::string tmpl = (std::filesystem::temp_directory_path() / ("bisac_" + tag + "_XXXXXX")).string();
+    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::string& path() const { return path_; }
+  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+inline void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+inline std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A running child process with stderr redirected to a file.
+class Child {
+ public:
+  Child(const std::vector<std::string>& args, const std::string& stderr_path) {
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    const int rc = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) throw std::runtime_error("posix_spawn failed");
+  }
+  ~Child() {
+    if (pid_ > 0 && !reaped_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  pid_t pid() const { return pid_; }
+  void Signal(int sig) { ::kill(pid_, sig); }
+
+  // Waits up to `timeout`; returns the exit status (128 + signal when killed
+  // by a signal), or -1 on timeout.
+  int Wait(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (true) {
+      int status = 0;
+      const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) {
+        reaped_ = true;
+        if (WIFEXITED(status)) return WEXITSTATUS(status);
+        if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+        return -2;
+      }
+      if (std::chrono::steady_clock::now() > deadline) return -1;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool reaped_ = false;
+};
+
+struct RunResult {
+  int status = -1;
+  std::string err;  // stderr
+};
+
+// Runs `bisac ARGS...` to completion (at most `timeout`).
+inline RunResult RunBisac(const std::vector<std::string>& args, const std::string& scratch,
+                          std::chrono::milliseconds timeout = std::chrono::minutes(5)) {
+  std::vector<std::string> full = {BisacBinary()};
+  full.insert(full.end(), args.begin(), args.end());
+  const std::string err_path = scratch + "/stderr.txt";
+  Child child(full, err_path);
+  RunResult r;
+  r.status = child.Wait(timeout);
+  r.err = ReadText(err_path);
+  return r;
+}
+
+}  // namespace bisac::testing
+
+#endif  // BISAC_TESTS_BISAC_PROCESS_H_
