@@ -1,8 +1,37 @@
-# Google Benchmark programs, one per area. Run with
-#   build/bench/NAME --benchmark_out=results/bench/NAME.json --benchmark_out_format=json
+# Google Benchmark programs, one per area, and the peer comparison.
+#   bash bench/run_benchmarks.sh   every benchmark -> results/bench/NAME.json
+#   bash bench/run_peers.sh        the peer table  -> results/bench/peers.md
+#
+# Slot problems drawn from seeded episodes, shared by the benchmarks and the
+# peer comparison.
+add_library(bisac_bench_problems STATIC slot_problem_set.cc)
+target_link_libraries(bisac_bench_problems PUBLIC bisac::core bisac::montecarlo)
+
 function(bisac_add_benchmark name)
   add_executable(${name} ${name}.cc ${ARGN})
-  target_link_libraries(${name} PRIVATE bisac::core bisac::montecarlo benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE bisac::core bisac::montecarlo
+                                        bisac_bench_problems benchmark::benchmark)
 endfunction()
 
 bisac_add_benchmark(model_benchmark)
+bisac_add_benchmark(sca_benchmark)
+bisac_add_benchmark(episode_benchmark)
+bisac_add_benchmark(montecarlo_benchmark)
+
+# NLopt (SLSQP) is a peer of the benchmark issue only. Debian ships two
+# configs named NLopt (cmake/nlopt: NLopt::nlopt, cmake/nlopt_cxx:
+# NLopt::nlopt_cxx); prefer the C++ one. nlopt.hpp works with either.
+if(NOT DEFINED NLopt_DIR AND
+   EXISTS "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx/NLoptConfig.cmake")
+  set(NLopt_DIR "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx")
+endif()
+find_package(NLopt REQUIRED)
+if(TARGET NLopt::nlopt_cxx)
+  set(BISAC_NLOPT_TARGET NLopt::nlopt_cxx)
+else()
+  set(BISAC_NLOPT_TARGET NLopt::nlopt)
+endif()
+
+add_executable(peer_comparison peer_comparison.cc slsqp_peer.cc)
+target_link_libraries(peer_comparison PRIVATE bisac::core bisac::montecarlo
+                                              bisac_bench_problems ${BISAC_NLOPT_TARGET})

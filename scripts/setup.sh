@@ -16,6 +16,8 @@ PACKAGES=(
   libfmt-dev               # fmt: formatting
   nlohmann-json3-dev       # nlohmann-json: JSON output
   python3-matplotlib       # figures under results/ (Debian's python3)
+  libnlopt-cxx-dev         # NLopt SLSQP: a peer in bench/
+  python3-cvxopt           # cvxopt: the letter's conic route, a peer in bench/
 )
 
 missing=()
