@@ -34,6 +34,15 @@ LABELS = {
 }
 
 
+# The non-robust ablation coincides with the robust scheme wherever the SNR
+# constraint is inactive: dashed, so both stay visible.
+STYLE = {"non_robust": {"ls": "--", "marker": "x"}}
+
+
+def style(scheme):
+    return STYLE.get(scheme, {"marker": "."})
+
+
 def read_csv(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -146,8 +155,8 @@ def fig5_crb_snr(summary, out):
     for scheme in SCHEMES:
         rows = slot_rows(summary, scheme, "25")
         slots = [int(r["slot"]) for r in rows]
-        axes[0].plot(slots, [num(r["crb_true_m2"]) for r in rows], marker=".", label=LABELS[scheme])
-        axes[1].plot(slots, [num(r["snr_mean_db"]) for r in rows], marker=".", label=LABELS[scheme])
+        axes[0].plot(slots, [num(r["crb_true_m2"]) for r in rows], label=LABELS[scheme], **style(scheme))
+        axes[1].plot(slots, [num(r["snr_mean_db"]) for r in rows], label=LABELS[scheme], **style(scheme))
     axes[0].set_yscale("log")
     axes[0].set_ylabel("mean CRB at true $u[n]$ [m$^2$]")
     axes[1].axhline(25, color="gray", ls=":", label="$\\gamma_c$ = 25 dB")
@@ -195,7 +204,8 @@ def fig_outage(summary, out):
         g = [float(r["snr_threshold_db"]) for r in rows]
         o = [num(r["outage"]) for r in rows]
         se = [num(r["outage_se"]) for r in rows]
-        ax.errorbar(g, o, yerr=[1.96 * s for s in se], marker="o", capsize=3, label=LABELS[scheme])
+        ax.errorbar(g, o, yerr=[1.96 * s for s in se], capsize=3, label=LABELS[scheme],
+                    **style(scheme))
     ax.set_xlabel("$\\gamma_c$ [dB]")
     ax.set_ylabel("outage P($\\gamma < \\gamma_c$)")
     ax.grid(True, alpha=0.3)
@@ -284,6 +294,27 @@ def tables(summary, meta, run, out_dir, peers_path):
             vals.append(f"{fmt(num(rows[0]['outage']), 3)} ± {fmt(num(rows[0]['outage_se']), 2)}"
                         if rows else "-")
         lines.append(f"| {scheme} | " + " | ".join(vals) + " |")
+
+    episodes = os.path.join(os.path.dirname(run.rstrip("/")), "episodes")
+    if os.path.isdir(episodes):
+        lines.append("\n## One episode per scheme, seed 1 (`bisac episode --seed 1`), γc = 25 dB\n")
+        lines.append("| scheme | mean CRB(û) [m²] | mean CRB(u) [m²] | position RMSE [m] | min SNR [dB] "
+                     "| SCA iterations per slot (mean, max) | infeasible slots |")
+        lines.append("|---|---|---|---|---|---|---|")
+        for scheme in SCHEMES:
+            path = os.path.join(episodes, scheme + ".csv")
+            if not os.path.exists(path):
+                continue
+            rows = [r for r in read_csv(path) if int(r["slot"]) >= 2]
+            n = len(rows)
+            err2 = [(num(r["x_m"]) - num(r["xhat_m"])) ** 2 + (num(r["y_m"]) - num(r["yhat_m"])) ** 2
+                    for r in rows]
+            iters = [int(r["sca_iters"]) for r in rows]
+            lines.append(f"| {scheme} | {fmt(sum(num(r['crb_pred_m2']) for r in rows) / n)} | "
+                         f"{fmt(sum(num(r['crb_true_m2']) for r in rows) / n)} | "
+                         f"{fmt(math.sqrt(sum(err2) / n))} | {fmt(min(num(r['snr_db']) for r in rows))} | "
+                         f"{fmt(sum(iters) / n, 3)}, {max(iters)} | "
+                         f"{sum(1 for r in rows if r['feasible'] == '0')} |")
 
     lines.append("\n## Solver quality (per slot problem)\n")
     if peers_path and os.path.exists(peers_path.replace(".csv", ".md")):

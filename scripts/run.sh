@@ -1,21 +1,33 @@
 #!/usr/bin/env bash
 # The main job on the default ("paper") scenario: installs what is missing,
-# builds, and runs it. Outputs go to out/.
+# builds, then reproduces the letter's results and regenerates every table and
+# figure under results/ (overwriting what is there):
+#   results/episodes/   one seed-1 episode of every scheme (bisac episode)
+#   results/paper/      the paper campaign: psi calibration, 1000 trials x 5
+#                       schemes x 7 gamma_c points (bisac run paper.toml), and
+#                       the SCA convergence data of Fig. 2 (bisac convergence)
+#   results/figures/, results/tables.md, results/tables/   (results/plot.py)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
 BISAC=build/montecarlo/bisac
-mkdir -p out/episodes
 
 echo "== bisac eval at the default start geometry"
-"$BISAC" eval --u 100,100 --q1 140,100 --q2 120,200 > out/eval_start.json
-cat out/eval_start.json
+"$BISAC" eval --u 100,100 --q1 140,100 --q2 120,200
 
 echo "== one episode of every scheme (seed 1)"
+mkdir -p results/episodes
 for scheme in static "semi_dynamic --fixed f1" "semi_dynamic --fixed f2" maneuverable non_robust; do
   name=$(echo "$scheme" | sed 's/ --fixed /_/')
   # shellcheck disable=SC2086
-  "$BISAC" episode --scheme $scheme --seed 1 --trace "out/episodes/${name}.csv"
+  "$BISAC" episode --scheme $scheme --seed 1 --trace "results/episodes/${name}.csv"
 done
-echo "traces in out/episodes/"
+
+echo "== the paper campaign (montecarlo/campaigns/paper.toml)"
+"$BISAC" run montecarlo/campaigns/paper.toml --out results/paper
+"$BISAC" convergence --pt-dbm 30,35,40,45 --slot 2 --seed 1 --out results/paper/convergence.csv
+
+echo "== figures and tables"
+PY=$(bash scripts/find_python.sh)
+"$PY" results/plot.py --run results/paper --out results
