@@ -197,7 +197,8 @@ struct ConvexSubproblem {
   }
 };
 
-// KKT residual of ConvexSubproblem, v = (x [4], y [5]), 9 equations:
+// KKT residual of ConvexSubproblem with NV variables (2: one UAV optimized,
+// 4: both) and NC constraints, v = (x [NV], y [NC]), NV + NC equations:
 //
 //   r_x = [g + tau (x - x^k) - sum_j max(y_j, 0) grad s_j(x)] / y_s
 //   r_j = phi(y_j / y_s, s_j(x)),   phi(a, b) = a + b - sqrt(a^2 + b^2)
@@ -205,15 +206,20 @@ struct ConvexSubproblem {
 // (max(y_j, 0) instead of y_j changes no zero, since phi = 0 implies
 // y_j >= 0, but keeps the x-block of the Jacobian >= tau I: with y_j < 0 the
 // Lagrangian would be concave in x and LM could stall there.)
-// Unused variables (one UAV) and unused constraint slots get the residuals
-// x_i - x^k_i and y_j, so the system is always 9 x 9 (fixed-size TinySolver).
-// Analytic Jacobian J_r_v (column-major, as TinySolver stores it); at the
-// FB kink a = b = 0 the element (1 - 1/sqrt 2)(1, 1) of the generalized
-// Jacobian is used.
+// NV and NC are compile-time constants (one instantiation per case, chosen
+// at run time by SolveSubproblem), so the system has exactly the size of the
+// subproblem and TinySolver works on fixed-size Eigen types without padding
+// or allocation. Analytic Jacobian J_r_v (column-major, as TinySolver stores
+// it); at the FB kink a = b = 0 the element (1 - 1/sqrt 2)(1, 1) of the
+// generalized Jacobian is used.
+template <int NV, int NC>
 class SubproblemKktResidual {
  public:
   using Scalar = double;
-  enum { NUM_RESIDUALS = kNumUnknowns, NUM_PARAMETERS = kNumUnknowns };
+  enum { NUM_RESIDUALS = NV + NC, NUM_PARAMETERS = NV + NC };
+  using VecN = Eigen::Matrix<double, NV + NC, 1>;
+  using MatN = Eigen::Matrix<double, NV + NC, NV + NC>;
+  using VecV = Eigen::Matrix<double, NV, 1>;
 
   explicit SubproblemKktResidual(const ConvexSubproblem& p)
       : p_(p),
@@ -222,22 +228,22 @@ class SubproblemKktResidual {
   double y_scale() const { return y_scale_; }
 
   bool operator()(const double* v_in, double* r_out, double* J_r_v_out) const {
-    const Eigen::Map<const VecU> v(v_in);
-    Eigen::Map<VecU> r(r_out);
-    const Vec4 x = v.head<kMaxVars>();
-    Vec4 stationarity = p_.g + p_.tau * (x - p_.x_k);
-    Eigen::Matrix4d J_stat_x = p_.tau * Eigen::Matrix4d::Identity();
-    Eigen::Matrix<double, kNumUnknowns, kNumUnknowns> J;
-    J.setZero();
-    const int m = p_.NumConstraints();
-    for (int j = 0; j < kMaxConstraints; ++j) {
-      const int row = kMaxVars + j;
+    const Eigen::Map<const VecN> v(v_in);
+    Eigen::Map<VecN> r(r_out);
+    Vec4 x = p_.x_k;  // unused variables (one UAV) stay at x^k
+    x.template head<NV>() = v.template head<NV>();
+    VecV stationarity =
+        p_.g.template head<NV>() + p_.tau * (x.template head<NV>() - p_.x_k.template head<NV>());
+    const bool want_J = J_r_v_out != nullptr;
+    Eigen::Map<MatN> J(want_J ? J_r_v_out : nullptr);
+    Eigen::Matrix<double, NV, NV> J_stat_x;
+    if (want_J) {
+      J.setZero();
+      J_stat_x = p_.tau * Eigen::Matrix<double, NV, NV>::Identity();
+    }
+    for (int j = 0; j < NC; ++j) {
+      const int row = NV + j;
       const double y = v[row];
-      if (j >= m) {
-        r[row] = y;
-        J(row, row) = 1.0;
-        continue;
-      }
       Vec4 grad;
       double curvature = 0.0;
       int block = -1;
@@ -245,87 +251,108 @@ class SubproblemKktResidual {
       // max(y, 0) in the stationarity: the same zeros (phi = 0 forces
       // y >= 0), but the Lagrangian stays convex in x for every iterate.
       const double y_plus = std::max(y, 0.0);
-      stationarity -= y_plus * grad;
-      if (block >= 0) {
-        J_stat_x.block<2, 2>(2 * block, 2 * block) +=
-            (y_plus * curvature) * Eigen::Matrix2d::Identity();
-      }
-      if (y >= 0.0) J.block<kMaxVars, 1>(0, row) = -grad / y_scale_;
+      const VecV gv = grad.template head<NV>();
+      stationarity -= y_plus * gv;
       const double a = y / y_scale_;
       const double rho = std::hypot(a, s);
       r[row] = a + s - rho;
+      if (!want_J) continue;
+      if (block >= 0) {
+        J_stat_x.template block<2, 2>(2 * block, 2 * block) +=
+            (y_plus * curvature) * Eigen::Matrix2d::Identity();
+      }
+      if (y >= 0.0) J.template block<NV, 1>(0, row) = -gv / y_scale_;
       const double dphi_da = rho > 0.0 ? 1.0 - a / rho : 1.0 - M_SQRT1_2;
       const double dphi_db = rho > 0.0 ? 1.0 - s / rho : 1.0 - M_SQRT1_2;
-      J.block<1, kMaxVars>(row, 0) = dphi_db * grad.transpose();
+      J.template block<1, NV>(row, 0) = dphi_db * gv.transpose();
       J(row, row) = dphi_da / y_scale_;
     }
-    r.head<kMaxVars>() = stationarity / y_scale_;
-    J.topLeftCorner<kMaxVars, kMaxVars>() = J_stat_x / y_scale_;
-    for (int i = p_.num_vars; i < kMaxVars; ++i) {
-      r[i] = x[i] - p_.x_k[i];
-      J.row(i).setZero();
-      J(i, i) = 1.0;
-    }
-    if (J_r_v_out != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, kNumUnknowns, kNumUnknowns>> J_r_v(J_r_v_out);
-      J_r_v = J;
-    }
+    r.template head<NV>() = stationarity / y_scale_;
+    if (want_J) J.template topLeftCorner<NV, NV>() = J_stat_x / y_scale_;
     return r.allFinite();
   }
 
  private:
-  const ConvexSubproblem p_;
+  const ConvexSubproblem& p_;
   const double y_scale_;
 };
 
 struct SubproblemSolution {
   bool ok = false;
   Vec4 x = Vec4::Zero();
-  VecU v = VecU::Zero();  // (x, y) for warm starts
+  // (x [4], y [5]) in the fixed layout of the slot (unused entries: x^k and
+  // 0), for warm starts.
+  VecU v = VecU::Zero();
   double kkt_residual = kInf;
 };
 
 // Solves the KKT system with ceres::TinySolver, from the warm start and, if
 // that fails, from (x^k, y = 0), then from (x^k, y = y_s).
-SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const VecU& warm,
-                                   int* solves) {
-  SubproblemKktResidual residual(p);
+template <int NV, int NC>
+SubproblemSolution SolveSubproblemT(const ConvexSubproblem& p, const VecU& warm,
+                                    int* solves) {
+  using Residual = SubproblemKktResidual<NV, NC>;
+  using VecN = typename Residual::VecN;
+  Residual residual(p);
   SubproblemSolution best;
-  auto attempt = [&](VecU v) {
-    ceres::TinySolver<SubproblemKktResidual> solver;
-    solver.options.max_num_iterations = 60;
-    solver.options.gradient_tolerance = 1e-30;
-    solver.options.parameter_tolerance = 1e-16;
-    solver.options.function_tolerance = 1e-34;  // an absolute cost change
-    // 1/2 |r|^2 < 1e-28: |r| < 1.4e-14 in the scaled units (~1e-13 m).
-    solver.options.cost_threshold = 1e-28;
+  ceres::TinySolver<Residual> solver;
+  solver.options.max_num_iterations = 60;
+  solver.options.gradient_tolerance = 1e-30;
+  solver.options.parameter_tolerance = 1e-16;
+  solver.options.function_tolerance = 1e-34;  // an absolute cost change
+  // 1/2 |r|^2 < 1e-28: |r| < 1.4e-14 in the scaled units (~1e-13 m).
+  solver.options.cost_threshold = 1e-28;
+  auto attempt = [&](VecN v) {
     solver.Solve(residual, &v);
     ++*solves;
-    VecU r;
+    VecN r;
     if (!residual(v.data(), r.data(), nullptr) || !v.allFinite()) return;
-    const double res = r.lpNorm<Eigen::Infinity>();
+    const double res = r.template lpNorm<Eigen::Infinity>();
     if (res < best.kkt_residual) {
       best.kkt_residual = res;
-      best.v = v;
-      best.x = v.head<kMaxVars>();
+      best.v.setZero();
+      best.v.template head<kMaxVars>() = p.x_k;
+      best.v.template head<NV>() = v.template head<NV>();
+      best.v.template segment<NC>(kMaxVars) = v.template tail<NC>();
+      best.x = best.v.template head<kMaxVars>();
       best.ok = res <= kKktTolerance;
     }
   };
-  attempt(warm);
+  VecN v0;
+  v0.template head<NV>() = warm.template head<NV>();
+  v0.template tail<NC>() = warm.template segment<NC>(kMaxVars);
+  attempt(v0);
   if (!best.ok) {
-    VecU cold = VecU::Zero();
-    cold.head<kMaxVars>() = p.x_k;
-    attempt(cold);
+    v0.setZero();
+    v0.template head<NV>() = p.x_k.template head<NV>();
+    attempt(v0);
   }
   if (!best.ok) {
     // Every multiplier positive (y = y_s): a strongly convex Lagrangian, from
     // which LM does not wander into y < 0 where it is concave.
-    VecU all_active = VecU::Zero();
-    all_active.head<kMaxVars>() = p.x_k;
-    all_active.segment(kMaxVars, p.NumConstraints()).setConstant(residual.y_scale());
-    attempt(all_active);
+    v0.template tail<NC>().setConstant(residual.y_scale());
+    attempt(v0);
   }
   return best;
+}
+
+template <int NV>
+SubproblemSolution SolveSubproblemNV(const ConvexSubproblem& p, const VecU& warm,
+                                     int* solves) {
+  switch (p.NumConstraints()) {
+    case 0: return SolveSubproblemT<NV, 0>(p, warm, solves);
+    case 1: return SolveSubproblemT<NV, 1>(p, warm, solves);
+    case 2: return SolveSubproblemT<NV, 2>(p, warm, solves);
+    case 3: return SolveSubproblemT<NV, 3>(p, warm, solves);
+    case 4: return SolveSubproblemT<NV, 4>(p, warm, solves);
+    default: return SolveSubproblemT<NV, 5>(p, warm, solves);
+  }
+}
+
+SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const VecU& warm,
+                                   int* solves) {
+  return p.num_vars <= 2 ? SolveSubproblemNV<2>(p, warm, solves)
+                         : SolveSubproblemNV<4>(p, warm, solves);
 }
 
 // --------------------------------------------------------------------------
@@ -897,7 +924,7 @@ class SlotSca {
       if (static_cast<int>(out.size()) >= opt_.max_restarts) break;
       // Skip starts close to the incumbent or to an accepted start: they
       // lie in a basin already explored.
-      auto far = [&](const UavPair& o) {
+      auto far = [&, &q = q](const UavPair& o) {  // init-capture: clang 14 cannot capture bindings
         return (q.q1 - o.q1).norm() + (q.q2 - o.q2).norm() > 0.3 * step_;
       };
       if (incumbent_converged && !far(incumbent)) continue;
