@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -75,6 +76,203 @@ const SchemeSummary* CampaignSummary::Find(const std::vector<std::string>& value
   return nullptr;
 }
 
+std::uint64_t BlockCount(std::uint64_t trials) {
+  return (trials + kTrialBlockSize - 1) / kTrialBlockSize;
+}
+
+RunStatus PrepareCampaign(const Campaign& campaign_in, const RunOptions& options,
+                          ProgressMeter* progress, PreparedCampaign* prepared,
+                          std::string* why) {
+  if (!options.IsValid(why)) return RunStatus::kInvalid;
+  std::string inner;
+  if (!campaign_in.IsValid(&inner)) {
+    if (why != nullptr) *why = inner;
+    return RunStatus::kInvalid;
+  }
+  PreparedCampaign pc;
+  CampaignSummary& out = pc.summary;
+  out.campaign = campaign_in;
+  out.threads = options.threads;
+  Campaign& campaign = out.campaign;
+  for (const SweepAxis& a : campaign.sweeps) out.sweep_keys.push_back(a.key);
+  if (!campaign.Points(&pc.points, why)) return RunStatus::kInvalid;
+
+  // psi: given, or calibrated on the base scenario first (deterministic:
+  // the same campaign gives the same psi in every process).
+  if (campaign.calibrate_psi) {
+    const auto t0 = std::chrono::steady_clock::now();
+    PsiCalibrationOptions copt;
+    copt.trials = campaign.calibration_trials;
+    copt.p = campaign.scenario.confidence_p;
+    copt.seed = campaign.CalibrationSeed();
+    copt.threads = options.threads;
+    copt.stop = options.stop;
+    copt.progress = progress;
+    PsiCalibration cal;
+    const RunStatus st = CalibratePsi(campaign.scenario, copt, &cal, why);
+    if (st != RunStatus::kOk) return st;
+    campaign.scenario.psi = cal.psi;
+    out.calibration = cal;
+    out.calibration_wall_s = Seconds(t0);
+    // The sweep cannot touch psi (checked), so every point takes it.
+    for (SweepPoint& p : pc.points) p.scenario.psi = cal.psi;
+  }
+  out.psi = campaign.scenario.psi;
+  *prepared = std::move(pc);
+  return RunStatus::kOk;
+}
+
+RunStatus RunCampaignBlocks(const PreparedCampaign& prepared, const RunOptions& options,
+                            const std::function<bool(std::uint64_t)>& select,
+                            ProgressMeter* progress, const BlockSink& sink,
+                            std::vector<double>* point_wall_s) {
+  const Campaign& campaign = prepared.summary.campaign;
+  const std::vector<SweepPoint>& points = prepared.points;
+  const int n_schemes = static_cast<int>(campaign.schemes.size());
+  std::uint64_t selected_trials = 0;
+  for (std::uint64_t b = 0; b < BlockCount(campaign.trials); ++b) {
+    if (select(b)) {
+      selected_trials += std::min(kTrialBlockSize, campaign.trials - b * kTrialBlockSize);
+    }
+  }
+  if (point_wall_s != nullptr) point_wall_s->assign(points.size(), 0.0);
+  for (std::size_t pi = 0; pi < points.size(); ++pi) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const SweepPoint& point = points[pi];
+    const Scenario& s = point.scenario;
+    if (progress != nullptr) {
+      std::string stage = fmt::format("point {}/{}", pi + 1, points.size());
+      for (std::size_t k = 0; k < point.values.size(); ++k) {
+        stage += fmt::format(" {}={}", prepared.summary.sweep_keys[k], point.values[k]);
+      }
+      progress->SetStage(stage, selected_trials);
+    }
+
+    std::vector<std::unique_ptr<Episode>> episodes;
+    for (const SchemeConfig& sc : campaign.schemes) {
+      episodes.push_back(std::make_unique<Episode>(s, sc));
+    }
+
+    const bool done = RunSelectedTrialBlocks<TaskResult>(
+        campaign.trials, n_schemes, options.threads, options.stop, progress, select,
+        [&](std::uint64_t trial, int scheme) {
+          TaskResult r;
+          std::vector<SlotRecord> rec = episodes[scheme]->Run(campaign.seed, trial);
+          r.trial = MakeTrialResult(trial, rec);
+          if (trial == 0) r.trace = std::move(rec);
+          return r;
+        },
+        [&](std::uint64_t first, std::uint64_t count, std::vector<TaskResult>& block) {
+          // The block partial: per-trial results in trial order.
+          BlockPartial partial;
+          partial.point = pi;
+          partial.block = first / kTrialBlockSize;
+          for (int k = 0; k < n_schemes; ++k) {
+            partial.schemes.emplace_back(s.num_slots, s.snr_threshold_db);
+          }
+          if (first == 0) partial.traces.resize(static_cast<std::size_t>(n_schemes));
+          for (std::uint64_t t = 0; t < count; ++t) {
+            for (int k = 0; k < n_schemes; ++k) {
+              TaskResult& r = block[t * n_schemes + k];
+              partial.schemes[k].Add(r.trial);
+              if (campaign.per_trial) {
+                partial.per_trial.push_back(MakePerTrialRow(pi, k, r.trial, s.snr_threshold_db));
+              }
+              if (first + t == 0) partial.traces[k] = std::move(r.trace);
+            }
+          }
+          sink(std::move(partial));
+        });
+    if (!done) return RunStatus::kInterrupted;
+    if (point_wall_s != nullptr) (*point_wall_s)[pi] = Seconds(t0);
+  }
+  return RunStatus::kOk;
+}
+
+// --- SummaryFolder ---
+
+SummaryFolder::SummaryFolder(const PreparedCampaign& prepared)
+    : summary_(prepared.summary), points_(&prepared.points),
+      blocks_(BlockCount(prepared.summary.campaign.trials)) {
+  summary_.points.clear();
+  summary_.per_trial.clear();
+}
+
+void SummaryFolder::StartPoint() {
+  const SweepPoint& point = (*points_)[summary_.points.size()];
+  total_.clear();
+  for (std::size_t k = 0; k < summary_.campaign.schemes.size(); ++k) {
+    total_.emplace_back(point.scenario.num_slots, point.scenario.snr_threshold_db);
+  }
+  PointSummary ps;
+  ps.values = point.values;
+  ps.scenario = point.scenario;
+  ps.schemes.resize(summary_.campaign.schemes.size());
+  summary_.points.push_back(std::move(ps));
+  next_block_ = 0;
+}
+
+void SummaryFolder::FinishPoint() {
+  PointSummary& ps = summary_.points.back();
+  for (std::size_t k = 0; k < total_.size(); ++k) {
+    ps.schemes[k].scheme = summary_.campaign.schemes[k];
+    ps.schemes[k].rows = total_[k].Finish(ps.scenario);
+  }
+  total_.clear();
+}
+
+bool SummaryFolder::Add(BlockPartial&& partial, std::string* why) {
+  auto fail = [&](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (summary_.points.empty() || next_block_ == blocks_) {
+    if (!summary_.points.empty()) FinishPoint();
+    if (summary_.points.size() == points_->size()) {
+      return fail(fmt::format("block {} of point {}: every block is already folded",
+                              partial.block, partial.point));
+    }
+    StartPoint();
+  }
+  const std::size_t pi = summary_.points.size() - 1;
+  if (partial.point != pi || partial.block != next_block_) {
+    return fail(fmt::format("block {} of point {} out of order: expected block {} of point {}",
+                            partial.block, partial.point, next_block_, pi));
+  }
+  if (partial.schemes.size() != total_.size()) {
+    return fail(fmt::format("block {} of point {}: {} schemes, expected {}", partial.block,
+                            partial.point, partial.schemes.size(), total_.size()));
+  }
+  // Folded into the total in block order.
+  for (std::size_t k = 0; k < total_.size(); ++k) total_[k].Merge(partial.schemes[k]);
+  for (PerTrialRow& r : partial.per_trial) summary_.per_trial.push_back(r);
+  if (partial.block == 0) {
+    for (std::size_t k = 0; k < partial.traces.size() && k < total_.size(); ++k) {
+      summary_.points.back().schemes[k].trace = std::move(partial.traces[k]);
+    }
+  }
+  ++next_block_;
+  return true;
+}
+
+bool SummaryFolder::Complete() const {
+  return summary_.points.size() == points_->size() &&
+         (points_->empty() || next_block_ == blocks_);
+}
+
+bool SummaryFolder::Finish(CampaignSummary* summary, std::string* why) {
+  if (!Complete()) {
+    if (why != nullptr) {
+      *why = fmt::format("incomplete: {} of {} point(s) started, next block {} of {}",
+                         summary_.points.size(), points_->size(), next_block_, blocks_);
+    }
+    return false;
+  }
+  if (!total_.empty()) FinishPoint();
+  *summary = std::move(summary_);
+  return true;
+}
+
 RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
                       CampaignSummary* summary, std::string* why) {
   const auto start = std::chrono::steady_clock::now();
@@ -84,99 +282,31 @@ RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
     if (why != nullptr) *why = inner;
     return RunStatus::kInvalid;
   }
-  CampaignSummary out;
-  out.campaign = campaign_in;
-  out.threads = options.threads;
-  Campaign& campaign = out.campaign;
-  for (const SweepAxis& a : campaign.sweeps) out.sweep_keys.push_back(a.key);
-
-  std::vector<SweepPoint> points;
-  if (!campaign.Points(&points, why)) return RunStatus::kInvalid;
-
+  std::vector<SweepPoint> planned_points;
+  if (!campaign_in.Points(&planned_points, why)) return RunStatus::kInvalid;
   // Planned episodes: every point's trials x schemes, and one calibration
   // iteration (more are added as they start).
   const std::uint64_t planned =
-      points.size() * campaign.trials * campaign.schemes.size() +
-      (campaign.calibrate_psi ? campaign.calibration_trials : 0);
+      planned_points.size() * campaign_in.trials * campaign_in.schemes.size() +
+      (campaign_in.calibrate_psi ? campaign_in.calibration_trials : 0);
   ProgressMeter progress(options.progress, planned);
 
-  // psi: given, or calibrated on the base scenario first.
-  if (campaign.calibrate_psi) {
-    const auto t0 = std::chrono::steady_clock::now();
-    PsiCalibrationOptions copt;
-    copt.trials = campaign.calibration_trials;
-    copt.p = campaign.scenario.confidence_p;
-    copt.seed = campaign.CalibrationSeed();
-    copt.threads = options.threads;
-    copt.stop = options.stop;
-    copt.progress = &progress;
-    PsiCalibration cal;
-    const RunStatus st = CalibratePsi(campaign.scenario, copt, &cal, why);
-    if (st != RunStatus::kOk) return st;
-    campaign.scenario.psi = cal.psi;
-    out.calibration = cal;
-    out.calibration_wall_s = Seconds(t0);
-    // The sweep cannot touch psi (checked), so every point takes it.
-    for (SweepPoint& p : points) p.scenario.psi = cal.psi;
-  }
-  out.psi = campaign.scenario.psi;
-
-  const int n_schemes = static_cast<int>(campaign.schemes.size());
-  for (std::size_t pi = 0; pi < points.size(); ++pi) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const SweepPoint& point = points[pi];
-    const Scenario& s = point.scenario;
-    std::string stage = fmt::format("point {}/{}", pi + 1, points.size());
-    for (std::size_t k = 0; k < point.values.size(); ++k) {
-      stage += fmt::format(" {}={}", out.sweep_keys[k], point.values[k]);
-    }
-    progress.SetStage(stage, campaign.trials);
-
-    std::vector<std::unique_ptr<Episode>> episodes;
-    std::vector<SchemeStatistics> total;
-    for (const SchemeConfig& sc : campaign.schemes) {
-      episodes.push_back(std::make_unique<Episode>(s, sc));
-      total.emplace_back(s.num_slots, s.snr_threshold_db);
-    }
-    PointSummary ps;
-    ps.values = point.values;
-    ps.scenario = s;
-    ps.schemes.resize(campaign.schemes.size());
-
-    const bool done = RunTrialBlocks<TaskResult>(
-        campaign.trials, n_schemes, options.threads, options.stop, &progress,
-        [&](std::uint64_t trial, int scheme) {
-          TaskResult r;
-          std::vector<SlotRecord> rec = episodes[scheme]->Run(campaign.seed, trial);
-          r.trial = MakeTrialResult(trial, rec);
-          if (trial == 0) r.trace = std::move(rec);
-          return r;
-        },
-        [&](std::uint64_t first, std::uint64_t count, std::vector<TaskResult>& block) {
-          // The block partial: per-trial results in trial order...
-          std::vector<SchemeStatistics> partial;
-          for (int k = 0; k < n_schemes; ++k) partial.emplace_back(s.num_slots, s.snr_threshold_db);
-          for (std::uint64_t t = 0; t < count; ++t) {
-            for (int k = 0; k < n_schemes; ++k) {
-              TaskResult& r = block[t * n_schemes + k];
-              partial[k].Add(r.trial);
-              if (campaign.per_trial) {
-                out.per_trial.push_back(MakePerTrialRow(pi, k, r.trial, s.snr_threshold_db));
-              }
-              if (first + t == 0) ps.schemes[k].trace = std::move(r.trace);
-            }
-          }
-          // ...then folded into the total in block order.
-          for (int k = 0; k < n_schemes; ++k) total[k].Merge(partial[k]);
-        });
-    if (!done) return RunStatus::kInterrupted;
-    for (int k = 0; k < n_schemes; ++k) {
-      ps.schemes[k].scheme = campaign.schemes[k];
-      ps.schemes[k].rows = total[k].Finish(s);
-    }
-    ps.wall_s = Seconds(t0);
-    out.points.push_back(std::move(ps));
-  }
+  PreparedCampaign prepared;
+  RunStatus st = PrepareCampaign(campaign_in, options, &progress, &prepared, why);
+  if (st != RunStatus::kOk) return st;
+  SummaryFolder folder(prepared);
+  std::vector<double> wall;
+  st = RunCampaignBlocks(
+      prepared, options, [](std::uint64_t) { return true; }, &progress,
+      [&](BlockPartial&& p) {
+        std::string w;
+        if (!folder.Add(std::move(p), &w)) throw std::logic_error("RunCampaign: " + w);
+      },
+      &wall);
+  if (st != RunStatus::kOk) return st;
+  CampaignSummary out;
+  if (!folder.Finish(&out, why)) throw std::logic_error("RunCampaign: folder incomplete");
+  for (std::size_t i = 0; i < out.points.size() && i < wall.size(); ++i) out.points[i].wall_s = wall[i];
   progress.Finish();
   out.wall_s = Seconds(start);
   *summary = std::move(out);

@@ -8,10 +8,18 @@
 // into the point's total. All schemes of a trial share its truth and
 // measurement draws (Episode::Run(seed, trial)). The summary is therefore
 // bit-identical for any thread count; only timing differs.
+//
+// Issue 7 splits this into its parts so that blocks can run in other
+// processes: PrepareCampaign (points, psi), RunCampaignBlocks (a subset of
+// the blocks, each block partial handed to a sink in (point, block) order)
+// and SummaryFolder (the fold of block partials in block order and the
+// summary). RunCampaign is the three in one process; montecarlo/shard.h and
+// montecarlo/mpi_runner.h are the others.
 #ifndef BISAC_MONTECARLO_RUNNER_H_
 #define BISAC_MONTECARLO_RUNNER_H_
 
 #include <atomic>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +28,7 @@
 #include "montecarlo/campaign.h"
 #include "montecarlo/psi_calibration.h"
 #include "montecarlo/run_status.h"
+#include "montecarlo/progress.h"
 #include "montecarlo/scheme_statistics.h"
 
 namespace bisac {
@@ -73,10 +82,73 @@ struct CampaignSummary {
   double wall_s = 0.0;
   double calibration_wall_s = 0.0;
   std::vector<PerTrialRow> per_trial;       // only with campaign.per_trial
+  // Set by `bisac merge` (issue 7): the calibration as the shards recorded
+  // it (meta.json's `calibration` when `calibration` is empty), and how the
+  // run was distributed (meta.json's `distribution`). Null otherwise.
+  nlohmann::json calibration_json;
+  nlohmann::json distribution;
 
   // The scheme `label` at the point whose values are `values`; null if none.
   const SchemeSummary* Find(const std::vector<std::string>& values,
                             const std::string& label) const;
+};
+
+// The number of trial blocks of `trials` trials.
+std::uint64_t BlockCount(std::uint64_t trials);
+
+// A campaign ready to run: its points and psi (calibrated when asked).
+// summary has the campaign (psi set), sweep keys, psi, calibration, threads;
+// no points yet.
+struct PreparedCampaign {
+  CampaignSummary summary;
+  std::vector<SweepPoint> points;
+};
+
+// The block partial of trial block `block` (trials 64 block ...) at one point.
+struct BlockPartial {
+  std::size_t point = 0;
+  std::uint64_t block = 0;
+  std::vector<SchemeStatistics> schemes;  // campaign order, trials added in trial order
+  std::vector<PerTrialRow> per_trial;     // campaign.per_trial: in (trial, scheme) order
+  std::vector<std::vector<SlotRecord>> traces;  // block 0: trial 0 of every scheme
+};
+using BlockSink = std::function<void(BlockPartial&&)>;
+
+// Validates the campaign, builds its points and calibrates psi when asked
+// (deterministic: same campaign, same psi, for any thread count).
+RunStatus PrepareCampaign(const Campaign& campaign, const RunOptions& options,
+                          ProgressMeter* progress, PreparedCampaign* prepared,
+                          std::string* why = nullptr);
+
+// Runs the blocks b with select(b) at every point, point by point, handing
+// each block partial to `sink` (on the calling thread, in (point, block)
+// order). A sink that throws stops the run (the exception propagates).
+// point_wall_s (may be null) gets the wall time of every point.
+RunStatus RunCampaignBlocks(const PreparedCampaign& prepared, const RunOptions& options,
+                            const std::function<bool(std::uint64_t)>& select,
+                            ProgressMeter* progress, const BlockSink& sink,
+                            std::vector<double>* point_wall_s);
+
+// Folds block partials into the summary. They must come in (point, block)
+// order, every block of every point exactly once: the point's total is then
+// the same left fold of the same partials as in one process, bit for bit.
+class SummaryFolder {
+ public:
+  explicit SummaryFolder(const PreparedCampaign& prepared);
+  // False with *why when `partial` is not the next block.
+  bool Add(BlockPartial&& partial, std::string* why);
+  bool Complete() const;
+  // The summary (points with rows and trial 0 traces; wall times are left 0).
+  bool Finish(CampaignSummary* summary, std::string* why);
+
+ private:
+  void StartPoint();
+  void FinishPoint();
+  CampaignSummary summary_;
+  const std::vector<SweepPoint>* points_;
+  std::uint64_t blocks_;
+  std::uint64_t next_block_ = 0;
+  std::vector<SchemeStatistics> total_;
 };
 
 // Runs the campaign (calibrating psi first when asked). kInterrupted when

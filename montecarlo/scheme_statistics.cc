@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/motion.h"
+#include "montecarlo/byte_codec.h"
 #include "montecarlo/pcrb.h"
 
 namespace bisac {
@@ -272,6 +273,60 @@ std::vector<SummaryRow> SchemeStatistics::Finish(const Scenario& scenario) const
   a.solve_us_max = all_.solve_us_max;
   rows.push_back(a);
   return rows;
+}
+
+void SchemeStatistics::Encode(std::string* out) const {
+  codec::PutVarint(out, trials_);
+  codec::PutVarint(out, slots_.size());
+  for (const Slot& s : slots_) {
+    for (const RunningMean* m : {&s.err_pos2, &s.err_vel2, &s.crb_pred, &s.crb_true, &s.fim_pa,
+                                 &s.fim_pb, &s.fim_pc, &s.nees, &s.snr_db, &s.outage,
+                                 &s.coverage, &s.sca_iters, &s.solve_us}) {
+      m->Encode(out);
+    }
+    codec::PutVarint(out, s.infeasible);
+    codec::PutDouble(out, s.solve_us_max);
+    s.snr_hist.Encode(out);
+    s.err2_hist.Encode(out);
+    s.nees_hist.Encode(out);
+  }
+  for (const RunningMean* m : {&all_.err_pos2, &all_.err_vel2, &all_.crb_pred, &all_.crb_true,
+                               &all_.nees, &all_.snr_db, &all_.outage, &all_.coverage,
+                               &all_.sca_iters, &all_.solve_us}) {
+    m->Encode(out);
+  }
+  codec::PutVarint(out, all_.infeasible);
+  codec::PutDouble(out, all_.solve_us_max);
+}
+
+bool SchemeStatistics::Decode(std::string_view* in) {
+  SchemeStatistics d(static_cast<int>(slots_.size()), gamma_c_db_);
+  std::uint64_t n_slots = 0;
+  if (!codec::GetVarint(in, &d.trials_) || !codec::GetVarint(in, &n_slots) ||
+      n_slots != slots_.size()) {
+    return false;
+  }
+  for (Slot& s : d.slots_) {
+    for (RunningMean* m : {&s.err_pos2, &s.err_vel2, &s.crb_pred, &s.crb_true, &s.fim_pa,
+                           &s.fim_pb, &s.fim_pc, &s.nees, &s.snr_db, &s.outage, &s.coverage,
+                           &s.sca_iters, &s.solve_us}) {
+      if (!m->Decode(in)) return false;
+    }
+    if (!codec::GetVarint(in, &s.infeasible) || !codec::GetDouble(in, &s.solve_us_max) ||
+        !s.snr_hist.Decode(in) || !s.err2_hist.Decode(in) || !s.nees_hist.Decode(in)) {
+      return false;
+    }
+  }
+  for (RunningMean* m : {&d.all_.err_pos2, &d.all_.err_vel2, &d.all_.crb_pred, &d.all_.crb_true,
+                         &d.all_.nees, &d.all_.snr_db, &d.all_.outage, &d.all_.coverage,
+                         &d.all_.sca_iters, &d.all_.solve_us}) {
+    if (!m->Decode(in)) return false;
+  }
+  if (!codec::GetVarint(in, &d.all_.infeasible) || !codec::GetDouble(in, &d.all_.solve_us_max)) {
+    return false;
+  }
+  *this = std::move(d);
+  return true;
 }
 
 }  // namespace bisac

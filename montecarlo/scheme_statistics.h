@@ -13,6 +13,8 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/crb.h"
@@ -114,6 +116,13 @@ class SchemeStatistics {
   // Rows for slots 1..N, then the `all` row (slot 0). The PCRB uses the
   // scenario's motion model (G, Q, M[1]).
   std::vector<SummaryRow> Finish(const Scenario& scenario) const;
+
+  // Exact binary form for shard files (issue 7): every accumulator, doubles
+  // as raw bits, histograms sparse. Decode needs *this constructed with the
+  // same slot count and gamma_c; the decoded value merges exactly as the
+  // encoded one.
+  void Encode(std::string* out) const;
+  bool Decode(std::string_view* in);
 
  private:
   struct Slot {

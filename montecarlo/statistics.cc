@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "montecarlo/byte_codec.h"
+
 namespace bisac {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -66,6 +68,29 @@ double RunningMean::Variance() const {
 double RunningMean::StandardError() const {
   if (n_ < 2 || n_ != count()) return kNaN;
   return std::sqrt(Variance() / static_cast<double>(n_));
+}
+
+void RunningMean::Encode(std::string* out) const {
+  codec::PutVarint(out, n_);
+  if (n_ > 0) {
+    codec::PutDouble(out, mean_);
+    codec::PutDouble(out, m2_);
+  }
+  codec::PutVarint(out, n_pos_inf_);
+  codec::PutVarint(out, n_neg_inf_);
+  codec::PutVarint(out, n_nan_);
+}
+
+bool RunningMean::Decode(std::string_view* in) {
+  RunningMean r;
+  if (!codec::GetVarint(in, &r.n_)) return false;
+  if (r.n_ > 0 && !(codec::GetDouble(in, &r.mean_) && codec::GetDouble(in, &r.m2_))) return false;
+  if (!codec::GetVarint(in, &r.n_pos_inf_) || !codec::GetVarint(in, &r.n_neg_inf_) ||
+      !codec::GetVarint(in, &r.n_nan_)) {
+    return false;
+  }
+  *this = r;
+  return true;
 }
 
 // --- Histogram ---
@@ -165,6 +190,53 @@ std::string Histogram::Describe() const {
   }
   return fmt::format("{} linear bins of {} over [{:g}, {:g})", counts_.size(), width_,
                      lo_, hi_);
+}
+
+void Histogram::Encode(std::string* out) const {
+  codec::PutVarint(out, counts_.size());
+  std::uint64_t nonzero = 0;
+  for (const std::uint64_t c : counts_) nonzero += c != 0 ? 1 : 0;
+  codec::PutVarint(out, nonzero);
+  std::size_t last = 0;
+  for (std::size_t i = 0; i < counts_.size(); ++i) {
+    if (counts_[i] == 0) continue;
+    codec::PutVarint(out, i - last);
+    codec::PutVarint(out, counts_[i]);
+    last = i;
+  }
+  codec::PutVarint(out, underflow_);
+  codec::PutVarint(out, overflow_);
+  codec::PutVarint(out, nan_);
+  codec::PutVarint(out, total_);
+}
+
+bool Histogram::Decode(std::string_view* in) {
+  std::uint64_t bins = 0, nonzero = 0;
+  if (!codec::GetVarint(in, &bins) || bins != counts_.size()) return false;
+  if (!codec::GetVarint(in, &nonzero) || nonzero > bins) return false;
+  std::vector<std::uint64_t> counts(counts_.size(), 0);
+  std::uint64_t index = 0, sum = 0;
+  for (std::uint64_t k = 0; k < nonzero; ++k) {
+    std::uint64_t delta = 0, c = 0;
+    if (!codec::GetVarint(in, &delta) || !codec::GetVarint(in, &c)) return false;
+    if ((k > 0 && delta == 0) || c == 0) return false;
+    index += delta;
+    if (index >= bins) return false;
+    counts[index] = c;
+    sum += c;
+  }
+  std::uint64_t under = 0, over = 0, nan = 0, total = 0;
+  if (!codec::GetVarint(in, &under) || !codec::GetVarint(in, &over) ||
+      !codec::GetVarint(in, &nan) || !codec::GetVarint(in, &total)) {
+    return false;
+  }
+  if (total != sum + under + over) return false;
+  counts_ = std::move(counts);
+  underflow_ = under;
+  overflow_ = over;
+  nan_ = nan;
+  total_ = total;
+  return true;
 }
 
 // --- Quantiles ---

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace bisac {
@@ -33,6 +34,12 @@ class RunningMean {
   // Standard error of the mean, sqrt(Variance / n); NaN when fewer than 2
   // samples or when non-finite samples occurred.
   double StandardError() const;
+
+  // Exact binary form for shard files (issue 7): appends to *out; Decode
+  // reads it back from the front of *in (false when malformed). A decoded
+  // value merges exactly as the encoded one.
+  void Encode(std::string* out) const;
+  bool Decode(std::string_view* in);
 
  private:
   std::uint64_t n_ = 0;  // finite samples
@@ -91,6 +98,12 @@ class Histogram {
   int bins() const { return static_cast<int>(counts_.size()); }
   // A one-line description of the layout for output headers and meta files.
   std::string Describe() const;
+
+  // Exact sparse binary form for shard files (issue 7): the bin count, then
+  // (index delta, count) of the non-empty bins, then the under/overflow, NaN
+  // and total counts. Decode requires *this to have the same bin count.
+  void Encode(std::string* out) const;
+  bool Decode(std::string_view* in);
 
  private:
   double Centre(int bin) const;

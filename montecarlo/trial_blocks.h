@@ -20,6 +20,7 @@
 #include <atomic>
 #include <cstdint>
 #include <exception>
+#include <utility>
 #include <vector>
 
 #include "montecarlo/progress.h"
@@ -38,13 +39,18 @@ inline constexpr std::uint64_t kTrialBlockSize = 64;
 // `progress` (may be null) is told of every finished trial (all its tasks).
 // An exception thrown by compute is rethrown on the calling thread after the
 // block.
-template <class Result, class Compute, class Reduce>
-bool RunTrialBlocks(std::uint64_t trials, int tasks, int threads,
-                    const std::atomic<int>* stop, ProgressMeter* progress,
-                    Compute&& compute, Reduce&& reduce) {
+//
+// RunSelectedTrialBlocks does the same for the blocks b (trials
+// [64 b, 64 b + 64)) with select(b) only, in block order (issue 7: a shard
+// or an MPI rank runs its blocks; the fold of all of them happens elsewhere).
+template <class Result, class Select, class Compute, class Reduce>
+bool RunSelectedTrialBlocks(std::uint64_t trials, int tasks, int threads,
+                            const std::atomic<int>* stop, ProgressMeter* progress,
+                            Select&& select, Compute&& compute, Reduce&& reduce) {
   const auto n_tasks = static_cast<std::uint64_t>(std::max(tasks, 1));
   std::vector<Result> buffer;
   for (std::uint64_t first = 0; first < trials; first += kTrialBlockSize) {
+    if (!select(first / kTrialBlockSize)) continue;
     const std::uint64_t count = std::min(kTrialBlockSize, trials - first);
     const auto jobs = static_cast<long long>(count * n_tasks);
     buffer.assign(static_cast<std::size_t>(jobs), Result{});
@@ -76,6 +82,15 @@ bool RunTrialBlocks(std::uint64_t trials, int tasks, int threads,
     reduce(first, count, buffer);
   }
   return true;
+}
+
+template <class Result, class Compute, class Reduce>
+bool RunTrialBlocks(std::uint64_t trials, int tasks, int threads,
+                    const std::atomic<int>* stop, ProgressMeter* progress,
+                    Compute&& compute, Reduce&& reduce) {
+  return RunSelectedTrialBlocks<Result>(
+      trials, tasks, threads, stop, progress, [](std::uint64_t) { return true; },
+      std::forward<Compute>(compute), std::forward<Reduce>(reduce));
 }
 
 }  // namespace bisac

@@ -1,0 +1,158 @@
+// Campaigns beyond one machine (issue 7): shard files of block partials, the
+// campaign hash, and the merge.
+//
+// The reduction. Trials are cut into blocks of kTrialBlockSize (64); inside
+// a block the per-trial results are added in trial order into a block
+// partial (one SchemeStatistics per scheme); the point's total is the left
+// fold  ((empty + p_0) + p_1) + ... + p_{B-1}  of the block partials in block
+// order. The fold is not associative in floating point (the Chan-Welford
+// merge of means rounds differently when regrouped), so a shard does NOT
+// pre-fold its blocks: it stores every block partial exactly, and the merge
+// replays the same left fold in block order. One process, N shards merged in
+// any order, or K MPI ranks therefore perform the same floating-point
+// operations in the same order and write the same bytes.
+//
+// Block assignment: shard I of N runs the blocks b with b mod N == I, at
+// every sweep point (round robin: the shards get the same share of every
+// point and of the short last block). Shards with no block (N > blocks) are
+// valid and hold no records.
+//
+// psi = "calibrate": every shard calibrates psi itself, deterministically
+// (calibration_seed, calibration_trials: the same psi to the bit in every
+// process, whatever its thread count); psi enters the campaign hash, so
+// shards that disagree refuse to merge.
+//
+// The shard file, DIR/shard-I-of-N.bisacshard (binary, little endian):
+//
+//   "BISACSH1"                      8-byte magic (format version 1)
+//   varint n, n bytes               header: JSON text (see ShardHeader)
+//   per record:  'B', varint n, n bytes   one block partial (EncodeBlockPartial),
+//                                          in (point, block) order
+//   'T', varint n, n bytes          JSON: the shard's wall times (informational)
+//   'E', u64 records, u64 FNV-1a 64 of every byte before the 'E'
+//
+// Doubles are written as their raw IEEE-754 bits (the header's psi as
+// "psi_bits", 16 hex digits), counts as LEB128 varints, histograms sparsely
+// (non-empty bins only), so the merged summary is byte-identical and a block
+// costs a few tens of kB whatever the campaign's trial count. The file is
+// written to a temporary name and renamed when complete.
+//
+// The campaign hash: FNV-1a 64 of the resolved campaign (Campaign::ToJson
+// without its `source` and `output`, which name places, not the
+// experiment), the psi used (its bits), the block size, the shard format
+// version, the bisac version and the git commit it was built from. Shards of
+// a different campaign, psi, or bisac build refuse to merge.
+#ifndef BISAC_MONTECARLO_SHARD_H_
+#define BISAC_MONTECARLO_SHARD_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "montecarlo/campaign.h"
+#include "montecarlo/runner.h"
+
+namespace bisac {
+
+// "I/N": shard I (0-based) of N.
+struct ShardSpec {
+  std::uint64_t index = 0;
+  std::uint64_t count = 1;
+  bool Has(std::uint64_t block) const { return block % count == index; }
+};
+bool ParseShardSpec(std::string_view text, ShardSpec* spec, std::string* why);
+std::string ShardFileName(const ShardSpec& spec);  // shard-I-of-N.bisacshard
+
+// 16 hex digits. `campaign` must carry the psi used in its scenario.
+std::string CampaignHash(const Campaign& campaign);
+
+// The bisac version (CMake project version).
+std::string BisacVersion();
+
+// Exact binary form of a block partial; Decode needs the prepared campaign
+// (the schemes' slot counts and gamma_c).
+void EncodeBlockPartial(const BlockPartial& p, std::string* out);
+bool DecodeBlockPartial(std::string_view in, const PreparedCampaign& prepared,
+                        BlockPartial* p, std::string* why);
+
+// What a campaign run needs to be rebuilt by the merge: the campaign file's
+// text, where it came from, and the command-line overrides.
+struct CampaignSource {
+  std::string text;    // the TOML text
+  std::string source;  // its path, as given
+  std::uint64_t trials = 0;  // after --trials
+  std::uint64_t seed = 0;    // after --seed
+};
+// Reads `path` and applies the overrides; *campaign is what runs.
+bool LoadCampaignSource(const std::string& path, std::optional<std::uint64_t> trials,
+                        std::optional<std::uint64_t> seed, CampaignSource* src,
+                        Campaign* campaign, std::string* why);
+
+// The header of a shard file.
+struct ShardHeader {
+  std::string campaign_hash;
+  ShardSpec spec;
+  std::uint64_t points = 0;
+  std::uint64_t blocks_per_point = 0;
+  std::uint64_t schemes = 0;
+  double psi = 0.0;
+  nlohmann::json calibration;  // null with a given psi
+  CampaignSource campaign;
+  std::string bisac_version;
+  std::string git_commit;
+  int threads = 0;
+
+  nlohmann::json ToJson() const;
+  static bool FromJson(const nlohmann::json& j, ShardHeader* h, std::string* why);
+};
+
+// Builds the prepared campaign (points, psi) of a shard header without
+// running anything; checks that the rebuilt campaign has the header's hash.
+bool PrepareFromHeader(const ShardHeader& h, PreparedCampaign* prepared, std::string* why);
+
+// Streams a shard file: header, then block partials, then the trailer.
+class ShardWriter {
+ public:
+  ShardWriter() = default;
+  ~ShardWriter();
+  ShardWriter(const ShardWriter&) = delete;
+  ShardWriter& operator=(const ShardWriter&) = delete;
+
+  bool Open(const std::string& path, const ShardHeader& header, std::string* why);
+  bool Add(const BlockPartial& p, std::string* why);
+  // Writes the wall times and the trailer, syncs and renames the file into
+  // place.
+  bool Close(const nlohmann::json& timing, std::string* why);
+  // Removes the temporary file (an interrupted or failed run).
+  void Abandon();
+
+ private:
+  bool Write(std::string_view bytes, std::string* why);
+  std::string path_, tmp_;
+  int fd_ = -1;
+  std::uint64_t hash_ = 0;
+  std::uint64_t records_ = 0;
+};
+
+// `bisac run --shard I/N`: runs the shard's blocks of `campaign` and writes
+// DIR/shard-I-of-N.bisacshard. kInvalid with *why for bad input; throws
+// std::runtime_error when the file cannot be written.
+RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const ShardSpec& spec,
+                   const std::string& dir, const RunOptions& options, std::string* path,
+                   std::string* why);
+
+// `bisac merge DIR...`: every argument is a shard file or a folder whose
+// *.bisacshard files are taken. Checks that all are of one campaign (hash)
+// and that every block of every point is present exactly once, folds them in
+// block order and fills *summary as RunCampaign would (wall times: the sum of
+// the shards'). False with *why naming the offending file.
+bool MergeShards(const std::vector<std::string>& inputs, CampaignSummary* summary,
+                 std::string* why);
+
+}  // namespace bisac
+
+#endif  // BISAC_MONTECARLO_SHARD_H_
