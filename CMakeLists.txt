@@ -8,6 +8,8 @@ endif()
 
 option(BISAC_BUILD_TESTS "Build the GoogleTest suites under tests/" ON)
 option(BISAC_BUILD_BENCHMARKS "Build the Google Benchmark programs under bench/" ON)
+option(BISAC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (issue 6)" OFF)
+option(BISAC_BUILD_FUZZERS "Build the libFuzzer targets under fuzz/ (needs clang; issue 6)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -28,6 +30,19 @@ add_library(bisac_options INTERFACE)
 target_compile_features(bisac_options INTERFACE cxx_std_20)
 target_compile_options(bisac_options INTERFACE -Wall -Wextra -Wpedantic)
 add_library(bisac::options ALIAS bisac_options)
+if(BISAC_SANITIZE)
+  set(BISAC_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+                           -fno-sanitize-recover=undefined)
+  target_compile_options(bisac_options INTERFACE ${BISAC_SANITIZE_FLAGS})
+  target_link_options(bisac_options INTERFACE ${BISAC_SANITIZE_FLAGS})
+endif()
+if(BISAC_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "BISAC_BUILD_FUZZERS needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Coverage instrumentation for everything the fuzz targets reach.
+  target_compile_options(bisac_options INTERFACE -fsanitize=fuzzer-no-link)
+endif()
 
 add_subdirectory(core)
 add_subdirectory(montecarlo)
@@ -41,4 +56,10 @@ endif()
 if(BISAC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+# Fuzz targets (issue 6): libFuzzer binaries with BISAC_BUILD_FUZZERS; with the
+# tests, replay programs that run the corpus through the same entry functions.
+if(BISAC_BUILD_FUZZERS OR BISAC_BUILD_TESTS)
+  add_subdirectory(fuzz)
 endif()

@@ -30,6 +30,14 @@ class Checker {
   void Finite(std::string_view field, double v) {
     if (!std::isfinite(v)) Fail(field, Fmt(v), "must be a finite number");
   }
+  // Levels in dB / dBm (issue 6): finite and within +-300, so that the
+  // linear value 10^(v/10) and products of a few of them stay finite and > 0.
+  void Decibels(std::string_view field, double v) {
+    Finite(field, v);
+    if (std::isfinite(v) && !(std::abs(v) <= 300.0)) {
+      Fail(field, Fmt(v), "must be a finite number in [-300, 300] (dB or dBm)");
+    }
+  }
   void Positive(std::string_view field, double v) {
     Finite(field, v);
     if (std::isfinite(v) && !(v > 0.0)) Fail(field, Fmt(v), "must be > 0");
@@ -115,11 +123,12 @@ bool Scenario::IsValid(std::string* why) const {
   c.Positive("altitude2_m", altitude2_m);
   c.AtLeast("num_tx_antennas", num_tx_antennas, 1);
   c.AtLeast("num_rx_antennas", num_rx_antennas, 1);
-  // Powers in dBm are any finite number; the linear power is then > 0.
-  c.Finite("tx_power_dbm", tx_power_dbm);
-  c.Finite("comm_noise_dbm", comm_noise_dbm);
-  c.Finite("radar_noise_dbm", radar_noise_dbm);
-  c.Finite("beta0_db", beta0_db);
+  // Powers in dBm and gains in dB lie in [-300, 300] (issue 6: beyond that
+  // the linear value overflows to inf or underflows to 0).
+  c.Decibels("tx_power_dbm", tx_power_dbm);
+  c.Decibels("comm_noise_dbm", comm_noise_dbm);
+  c.Decibels("radar_noise_dbm", radar_noise_dbm);
+  c.Decibels("beta0_db", beta0_db);
   c.Positive("path_loss_exponent", path_loss_exponent);
   c.ClosedUnit("nlos_factor", nlos_factor);
   c.Positive("los_e1", los_e1);
@@ -146,7 +155,7 @@ bool Scenario::IsValid(std::string* why) const {
   c.FiniteVec("uav2_fixed1_m", uav2_fixed1_m);
   c.FiniteVec("uav2_fixed2_m", uav2_fixed2_m);
   if (snr_threshold_db.has_value()) {
-    c.Finite("snr_threshold_db", *snr_threshold_db);
+    c.Decibels("snr_threshold_db", *snr_threshold_db);
   }
   c.OpenUnit("confidence_p", confidence_p);
   c.NonNegative("psi", psi);

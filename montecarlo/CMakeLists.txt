@@ -4,6 +4,7 @@ add_library(bisac_montecarlo STATIC
   atomic_file.cc
   build_info.cc
   campaign.cc
+  cluster_command.cc
   episode_command.cc
   eval_command.cc
   pcrb.cc
@@ -12,6 +13,7 @@ add_library(bisac_montecarlo STATIC
   runner.cc
   scenario_file.cc
   scheme_statistics.cc
+  shard.cc
   signals.cc
   statistics.cc
   summary_writer.cc
@@ -19,7 +21,8 @@ add_library(bisac_montecarlo STATIC
 add_library(bisac::montecarlo ALIAS bisac_montecarlo)
 target_link_libraries(bisac_montecarlo
   PUBLIC bisac::core tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-         OpenMP::OpenMP_CXX fmt::fmt)
+         OpenMP::OpenMP_CXX fmt::fmt
+  PRIVATE CLI11::CLI11)  # eval_command.cc: the eval options (issue 6)
 
 # The git commit for meta.json, taken at configure time ("unknown" outside a
 # git checkout).
@@ -32,8 +35,21 @@ execute_process(COMMAND git rev-parse HEAD
 if(NOT BISAC_GIT_RESULT EQUAL 0 OR BISAC_GIT_COMMIT STREQUAL "")
   set(BISAC_GIT_COMMIT "unknown")
 endif()
+# The bisac version for shard files' campaign hash (issue 7).
+set_source_files_properties(shard.cc PROPERTIES
+  COMPILE_DEFINITIONS "BISAC_VERSION=\"${PROJECT_VERSION}\"")
 set_source_files_properties(build_info.cc PROPERTIES
   COMPILE_DEFINITIONS "BISAC_GIT_COMMIT=\"${BISAC_GIT_COMMIT}\"")
+
+# MPI (issue 7): `mpirun -n K bisac run CAMPAIGN.toml --mpi`. Optional:
+# needs an MPI (Debian: libopenmpi-dev).
+option(BISAC_WITH_MPI "Build `bisac run --mpi` (needs MPI, e.g. libopenmpi-dev)" OFF)
+if(BISAC_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_sources(bisac_montecarlo PRIVATE mpi_runner.cc)
+  target_link_libraries(bisac_montecarlo PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(bisac_montecarlo PUBLIC BISAC_WITH_MPI)
+endif()
 
 add_executable(bisac bisac_main.cc)
 target_link_libraries(bisac PRIVATE bisac::montecarlo CLI11::CLI11)

@@ -9,9 +9,10 @@
 
 namespace bisac {
 
-bool WriteFileAtomically(const std::string& path, std::string_view content,
-                         std::string* why) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+namespace {
+
+// Writes and flushes `content` to `tmp`; on failure removes it.
+bool WriteTemporary(const std::string& tmp, std::string_view content, std::string* why) {
   auto fail = [&](const char* what, int err) {
     if (why != nullptr) {
       *why = std::string(what) + " " + tmp + ": " + std::strerror(err);
@@ -40,6 +41,19 @@ bool WriteFileAtomically(const std::string& path, std::string_view content,
     return fail("cannot sync", err);
   }
   if (::close(fd) != 0) return fail("cannot close", errno);
+  return true;
+}
+
+std::string TemporaryName(const std::string& path) {
+  return path + ".tmp." + std::to_string(::getpid());
+}
+
+}  // namespace
+
+bool WriteFileAtomically(const std::string& path, std::string_view content,
+                         std::string* why) {
+  const std::string tmp = TemporaryName(path);
+  if (!WriteTemporary(tmp, content, why)) return false;
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     if (why != nullptr) {
@@ -47,6 +61,33 @@ bool WriteFileAtomically(const std::string& path, std::string_view content,
     }
     ::unlink(tmp.c_str());
     return false;
+  }
+  return true;
+}
+
+bool WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& files,
+                          std::string* why) {
+  std::vector<std::string> written;
+  auto remove_all = [&written] {
+    for (const std::string& t : written) ::unlink(t.c_str());
+  };
+  for (const auto& [path, content] : files) {
+    const std::string tmp = TemporaryName(path);
+    if (!WriteTemporary(tmp, content, why)) {
+      remove_all();
+      return false;
+    }
+    written.push_back(tmp);
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (std::rename(written[i].c_str(), files[i].first.c_str()) != 0) {
+      const int err = errno;
+      if (why != nullptr) {
+        *why = "cannot rename " + written[i] + " to " + files[i].first + ": " + std::strerror(err);
+      }
+      for (std::size_t k = i; k < written.size(); ++k) ::unlink(written[k].c_str());
+      return false;
+    }
   }
   return true;
 }

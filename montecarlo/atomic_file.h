@@ -5,6 +5,8 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace bisac {
 
@@ -13,6 +15,14 @@ namespace bisac {
 // false and sets *why to one line naming the file and the system error.
 bool WriteFileAtomically(const std::string& path, std::string_view content,
                          std::string* why);
+
+// A set of files, all or nothing (issue 6): every file is first written and
+// flushed under a temporary name; only when all of them are on disk are they
+// renamed over their targets, in order (put the file that marks a complete
+// set last). A failure while writing (a full disk, a file size limit) removes
+// every temporary file and leaves all earlier targets untouched.
+bool WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& files,
+                          std::string* why);
 
 }  // namespace bisac
 

@@ -4,9 +4,12 @@
 //   run       a Monte Carlo campaign (TOML) -> DIR/summary.csv, timing.csv,
 //             trajectories.csv, meta.json
 //   calibrate-psi  the fixed-point calibration of psi (SPEC section 3)
+//   merge     the shard files of `run --shard I/N` -> the files of `run` (issue 7;
+//             `run --mpi` under mpirun: montecarlo/cluster_command.h)
 // Bad arguments print one line naming the argument and exit with status 2.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -17,6 +20,7 @@
 #include "core/episode.h"
 #include "montecarlo/atomic_file.h"
 #include "montecarlo/campaign.h"
+#include "montecarlo/cluster_command.h"
 #include "montecarlo/episode_command.h"
 #include "montecarlo/eval_command.h"
 #include "montecarlo/progress.h"
@@ -38,6 +42,37 @@ int Interrupted(const std::string& cmd, const std::string& what) {
             << "\n";
   return 128 + sig;
 }
+
+// CLI11's conversion errors name the option and the value but not what is
+// allowed (issue 6): "Could not convert: --slot = x" gets ": must be an integer".
+std::string WithAllowed(CLI::App& app, const CLI::ParseError& e) {
+  std::string msg = e.what();
+  const std::string prefix = "Could not convert: ";
+  if (msg.rfind(prefix, 0) != 0) return msg;
+  const std::size_t eq = msg.find(" = ", prefix.size());
+  const std::string name = msg.substr(prefix.size(), eq == std::string::npos ? std::string::npos : eq - prefix.size());
+  for (CLI::App* sub : app.get_subcommands()) {
+    const CLI::Option* opt = sub->get_option_no_throw(name);
+    if (opt == nullptr) continue;
+    const std::string type = opt->get_type_name();
+    const bool list = opt->get_expected_max() > 1;
+    if (type.find("INT") != std::string::npos) return msg + (list ? ": must be integers" : ": must be an integer");
+    if (type.find("FLOAT") != std::string::npos) {
+      return msg + (list ? ": must be finite numbers, comma-separated" : ": must be a finite number");
+    }
+  }
+  return msg;
+}
+
+// Issue 6: a non-negative integer option, with a message saying so (CLI11's
+// NonNegativeNumber prints its range as 0 to 1.8e308 in full).
+const CLI::Validator kNonNegativeInteger(
+    [](std::string& v) -> std::string {
+      std::int64_t x = 0;
+      if (!CLI::detail::lexical_cast(v, x) || x < 0) return "'" + v + "': must be an integer >= 0";
+      return std::string();
+    },
+    "INT>=0");
 
 int Usage(const std::string& cmd, const std::string& message) {
   std::cerr << "bisac " << cmd << ": error: " << message << "\n";
@@ -88,15 +123,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   // --- eval ---
-  ScenarioArgs eval_args;
-  std::string u_text, q1_text, q2_text;
-  double eps = 0.0;
+  bisac::EvalArgs eval_args;  // montecarlo/eval_command.h (in-process, fuzzed)
   CLI::App* eval = app.add_subcommand("eval", "CRB, FIM, SNR and robust-SNR radius at one geometry (JSON)");
-  eval->add_option("--u", u_text, "target position X,Y [m]")->required();
-  eval->add_option("--q1", q1_text, "UAV-1 (transmitter) position X,Y [m]")->required();
-  eval->add_option("--q2", q2_text, "UAV-2 (receiver) position X,Y [m]")->required();
-  eval->add_option("--eps", eps, "channel-error bound epsilon (>= 0)");
-  eval_args.Add(eval, /*with_pt=*/true);
+  bisac::AddEvalOptions(eval, &eval_args);
 
   // --- episode ---
   ScenarioArgs episode_args;
@@ -106,8 +135,8 @@ int main(int argc, char** argv) {
   episode->add_option("--scheme", scheme_text, "static | semi_dynamic | maneuverable | non_robust");
   episode->add_option("--fixed", fixed_text, "semi_dynamic UAV-2 placement: f1 | f2");
   episode->add_option("--seed", seed, "campaign seed >= 0 (common random numbers across schemes)")
-      ->check(CLI::NonNegativeNumber);
-  episode->add_option("--trial", trial, "trial index >= 0 within the seed")->check(CLI::NonNegativeNumber);
+      ->check(kNonNegativeInteger);
+  episode->add_option("--trial", trial, "trial index >= 0 within the seed")->check(kNonNegativeInteger);
   episode->add_option("--trace", trace_path, "output CSV, one row per slot")->required();
   episode_args.Add(episode, /*with_pt=*/true);
 
@@ -121,7 +150,7 @@ int main(int argc, char** argv) {
       "convergence", "CRB at every SCA iterate of one slot, per transmit power (the letter's Fig. 2; CSV)");
   conv->add_option("--pt-dbm", conv_pt, "transmit powers Pt [dBm]")->delimiter(',');
   conv->add_option("--slot", conv_slot, "slot n >= 2 of the maneuverable episode");
-  conv->add_option("--seed", conv_seed, "campaign seed >= 0 (trial 0)")->check(CLI::NonNegativeNumber);
+  conv->add_option("--seed", conv_seed, "campaign seed >= 0 (trial 0)")->check(kNonNegativeInteger);
   conv->add_option("--out", conv_out, "output CSV")->required();
   conv_args.Add(conv, /*with_pt=*/false);
 
@@ -137,6 +166,20 @@ int main(int argc, char** argv) {
   run->add_option("--trials", run_trials, "trials per sweep point (default: the campaign's; calibration_trials unchanged)");
   run->add_option("--seed", run_seed, "campaign seed (default: the campaign's)");
   run->add_flag("--quiet", run_quiet, "no progress on stderr");
+  // Cluster runs (issue 7; montecarlo/cluster_command.h).
+  std::string run_shard;
+  bool run_mpi = false;
+  run->add_option("--shard", run_shard, "I/N: run only blocks b with b mod N == I; write DIR/shard-I-of-N.bisacshard (see `bisac merge`)");
+  run->add_flag("--mpi", run_mpi, "spread the blocks over the MPI ranks (under mpirun; needs a BISAC_WITH_MPI build)");
+
+  // --- merge ---
+  std::vector<std::string> merge_inputs;
+  std::string merge_out;
+  bool merge_quiet = false;
+  CLI::App* merge = app.add_subcommand("merge", "merge the shard files of `bisac run --shard`: summary.csv, timing.csv, trajectories.csv, meta.json");
+  merge->add_option("inputs", merge_inputs, "shard files, or folders of *.bisacshard files")->required();
+  merge->add_option("--out", merge_out, "output folder (default: the campaign's output)");
+  merge->add_flag("--quiet", merge_quiet, "no summary line on stderr");
 
   // --- calibrate-psi ---
   ScenarioArgs cal_args;
@@ -163,26 +206,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::string sub = "command";
     for (const CLI::App* s : app.get_subcommands()) sub = s->get_name();
-    return Usage(sub, e.what());
+    return Usage(sub, WithAllowed(app, e));
   }
 
   std::string why;
-  if (eval->parsed()) {
-    bisac::Scenario s;
-    if (!eval_args.Resolve(&s, &why)) return Usage("eval", why);
-    bisac::EvalInput in;
-    if (!bisac::ParseVec2(u_text, "--u", &in.u_m, &why) ||
-        !bisac::ParseVec2(q1_text, "--q1", &in.q1_m, &why) ||
-        !bisac::ParseVec2(q2_text, "--q2", &in.q2_m, &why)) {
-      return Usage("eval", why);
-    }
-    if (!std::isfinite(eps) || eps < 0.0) {
-      return Usage("eval", "--eps = " + std::to_string(eps) + ": must be a finite number >= 0");
-    }
-    in.eps = eps;
-    std::cout << bisac::Evaluate(s, in).dump(2) << "\n";
-    return 0;
-  }
+  if (eval->parsed()) return bisac::RunEval(eval_args, std::cout, std::cerr);
 
   if (episode->parsed()) {
     bisac::Scenario s;
@@ -207,8 +235,10 @@ int main(int argc, char** argv) {
   if (conv->parsed()) {
     bisac::Scenario s;
     if (!conv_args.Resolve(&s, &why)) return Usage("convergence", why);
-    if (conv_slot < 2) {
-      return Usage("convergence", "--slot = " + std::to_string(conv_slot) + ": must be an integer >= 2");
+    if (conv_slot < 2 || conv_slot > s.num_slots) {  // issue 6: a huge slot ran out of memory
+      return Usage("convergence", "--slot = " + std::to_string(conv_slot) +
+                                      ": must be an integer >= 2 and <= num_slots = " +
+                                      std::to_string(s.num_slots));
     }
     for (double pt : conv_pt) {
       if (!std::isfinite(pt)) return Usage("convergence", "--pt-dbm: every power must be a finite number [dBm]");
@@ -240,7 +270,27 @@ int main(int argc, char** argv) {
     }
     if (!campaign.IsValid(&why)) return Usage("run", why);
     const std::string dir = out_dir.empty() ? campaign.output_dir : out_dir;
+    if (!run_shard.empty() || run_mpi) {
+      bisac::ClusterRunArgs cargs;
+      cargs.campaign_path = campaign_path;
+      if (run_trials) cargs.trials = static_cast<std::uint64_t>(*run_trials);
+      if (run_seed) cargs.seed = static_cast<std::uint64_t>(*run_seed);
+      cargs.shard = run_shard;
+      cargs.mpi = run_mpi;
+      cargs.dir = dir;
+      cargs.threads = run_threads;
+      cargs.quiet = run_quiet;
+      return bisac::ClusterRunCommand(cargs, campaign);
+    }
 
+    // Issue 6: a run always starts clean (results are written only when it
+    // completes); say so, and whether DIR holds an earlier run's results.
+    if (std::filesystem::exists(std::filesystem::path(dir) / "meta.json")) {
+      std::cerr << "bisac run: " << dir << " holds complete results of an earlier run; starting clean "
+                << "(they are replaced only when this run completes)\n";
+    } else {
+      std::cerr << "bisac run: no complete results in " << dir << " from an earlier run; starting clean\n";
+    }
     bisac::InstallInterruptHandlers();
     bisac::RunOptions options;
     options.threads = run_threads;
@@ -271,6 +321,8 @@ int main(int argc, char** argv) {
     }
     return 0;
   }
+
+  if (merge->parsed()) return bisac::MergeCommand(merge_inputs, merge_out, merge_quiet);
 
   if (calibrate->parsed()) {
     bisac::Scenario s;

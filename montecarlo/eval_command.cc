@@ -2,11 +2,15 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <exception>
+
+#include <CLI/CLI.hpp>
 
 #include "core/channel.h"
 #include "core/crb.h"
 #include "core/measurement.h"
 #include "core/robust_snr.h"
+#include "montecarlo/scenario_file.h"
 
 namespace bisac {
 namespace {
@@ -102,6 +106,75 @@ nlohmann::json Evaluate(const Scenario& s, const EvalInput& in) {
     j["r_max_m"] = nullptr;
   }
   return j;
+}
+
+void AddEvalOptions(CLI::App* cmd, EvalArgs* a) {
+  cmd->add_option("--u", a->u_text, "target position X,Y [m]")->required();
+  cmd->add_option("--q1", a->q1_text, "UAV-1 (transmitter) position X,Y [m]")->required();
+  cmd->add_option("--q2", a->q2_text, "UAV-2 (receiver) position X,Y [m]")->required();
+  cmd->add_option("--eps", a->eps_text, "channel-error bound epsilon (>= 0)");
+  cmd->add_option("--scenario", a->scenario_path, "scenario TOML file (default: the paper scenario)");
+  cmd->add_option("--gamma-c-db", a->gamma_text, "SNR threshold gamma_c [dB] or 'off' (default: scenario)");
+  cmd->add_option("--pt-dbm", a->pt_text, "transmit power Pt [dBm] (default: scenario)");
+}
+
+int RunEval(const EvalArgs& a, std::ostream& out, std::ostream& err) {
+  auto usage = [&err](const std::string& why) {
+    err << "bisac eval: error: " << why << "\n";
+    return 2;
+  };
+  std::string why;
+  Scenario s;
+  if (!a.scenario_path.empty() && !LoadScenarioFile(a.scenario_path, &s, &why)) {
+    return usage("--scenario: " + why);
+  }
+  if (!a.gamma_text.empty() && !ParseGammaC(a.gamma_text, "--gamma-c-db", &s.snr_threshold_db, &why)) {
+    return usage(why);
+  }
+  if (!a.pt_text.empty()) {
+    double pt = 0.0;
+    if (!ParseNumber(a.pt_text, &pt)) {
+      return usage("--pt-dbm = '" + a.pt_text + "': must be a finite number [dBm]");
+    }
+    s.tx_power_dbm = pt;
+  }
+  std::string inner;
+  if (!s.IsValid(&inner)) return usage("scenario: " + inner);
+  EvalInput in;
+  if (!ParseVec2(a.u_text, "--u", &in.u_m, &why) || !ParseVec2(a.q1_text, "--q1", &in.q1_m, &why) ||
+      !ParseVec2(a.q2_text, "--q2", &in.q2_m, &why)) {
+    return usage(why);
+  }
+  if (!a.eps_text.empty() && (!ParseNumber(a.eps_text, &in.eps) || in.eps < 0.0)) {
+    return usage("--eps = '" + a.eps_text + "': must be a finite number >= 0");
+  }
+  out << Evaluate(s, in).dump(2) << "\n";
+  return 0;
+}
+
+int EvalCommandMain(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  try {
+    CLI::App app{"bisac eval"};
+    EvalArgs a;
+    AddEvalOptions(&app, &a);
+    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them reversed
+    try {
+      app.parse(reversed);
+    } catch (const CLI::CallForHelp&) {
+      out << app.help();
+      return 0;
+    } catch (const CLI::CallForAllHelp&) {
+      out << app.help();
+      return 0;
+    } catch (const CLI::ParseError& e) {
+      err << "bisac eval: error: " << e.what() << "\n";
+      return 2;
+    }
+    return RunEval(a, out, err);
+  } catch (const std::exception& e) {
+    err << "bisac eval: error: " << e.what() << "\n";
+    return 1;
+  }
 }
 
 }  // namespace bisac

@@ -3,7 +3,9 @@
 #define BISAC_MONTECARLO_EVAL_COMMAND_H_
 
 #include <optional>
+#include <ostream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -30,6 +32,32 @@ bool ParseVec2(const std::string& text, const std::string& arg, Vec2* out,
 // Parses a gamma_c argument: a finite number [dB] or "off".
 bool ParseGammaC(const std::string& text, const std::string& arg,
                  std::optional<double>* out, std::string* why);
+
+// The `bisac eval` command line (issue 6: callable in-process, for the fuzzer
+// and the bad-input tests). AddEvalOptions registers the options on a CLI11
+// subcommand (CLI::App, forward-declared to keep CLI11 out of this header);
+// RunEval validates them and prints the JSON to `out` (exit 0) or one line
+// "bisac eval: error: ..." to `err` (exit 2).
+struct EvalArgs {
+  std::string u_text, q1_text, q2_text;
+  std::string eps_text;    // "" = 0
+  std::string scenario_path;
+  std::string gamma_text;  // "" = the scenario's
+  std::string pt_text;     // "" = the scenario's
+};
+
+}  // namespace bisac
+namespace CLI { class App; }
+namespace bisac {
+
+void AddEvalOptions(CLI::App* cmd, EvalArgs* args);
+int RunEval(const EvalArgs& args, std::ostream& out, std::ostream& err);
+
+// The whole of `bisac eval ARGS...` (args exclude "bisac" and "eval"):
+// parses with CLI11 exactly as the binary does, then RunEval. Returns the
+// exit status; never throws.
+int EvalCommandMain(const std::vector<std::string>& args, std::ostream& out,
+                    std::ostream& err);
 
 }  // namespace bisac
 

@@ -128,8 +128,9 @@ nlohmann::json MetaJson(const CampaignSummary& s) {
   nlohmann::json j;
   j["campaign"] = s.campaign.ToJson();
   j["psi_used"] = s.psi;
-  j["psi_source"] = s.calibration ? "calibrated" : "given";
-  j["calibration"] = s.calibration ? s.calibration->ToJson() : nlohmann::json(nullptr);
+  const bool calibrated = s.calibration || !s.calibration_json.is_null();
+  j["psi_source"] = calibrated ? "calibrated" : "given";
+  j["calibration"] = s.calibration ? s.calibration->ToJson() : s.calibration_json;
   j["seed"] = s.campaign.seed;
   j["trials"] = s.campaign.trials;
   j["threads"] = s.threads;
@@ -142,7 +143,11 @@ nlohmann::json MetaJson(const CampaignSummary& s) {
       {"bin_width_position_error2_decades", HistogramLayouts::PositionError2().width()},
       {"bin_width_nees_decades", HistogramLayouts::Nees().width()},
   };
-  if (s.calibration) j["histograms"]["psi_ratio"] = s.calibration->histogram;
+  if (s.calibration) {
+    j["histograms"]["psi_ratio"] = s.calibration->histogram;
+  } else if (s.calibration_json.is_object() && s.calibration_json.contains("quantile_histogram")) {
+    j["histograms"]["psi_ratio"] = s.calibration_json["quantile_histogram"];
+  }
   j["statistics"] = {
       {"unit", "the trial: one sample per trial per slot; the `all` row (slots 2..N) "
                "uses each trial's average over its slots, so its standard errors are "
@@ -190,6 +195,7 @@ nlohmann::json MetaJson(const CampaignSummary& s) {
   nlohmann::json files = {"summary.csv", "timing.csv", "trajectories.csv", "meta.json"};
   if (s.campaign.per_trial) files.push_back("trials.csv");
   j["files"] = files;
+  if (!s.distribution.is_null()) j["distribution"] = s.distribution;
   return j;
 }
 
@@ -202,17 +208,15 @@ bool WriteCampaignOutputs(const std::string& dir, const CampaignSummary& s,
     return false;
   }
   const std::filesystem::path d(dir);
+  // All or nothing (issue 6: a full disk leaves the earlier set intact);
   // meta.json last: a folder with meta.json has all its files.
-  if (!WriteFileAtomically((d / "summary.csv").string(), SummaryCsv(s), why)) return false;
-  if (!WriteFileAtomically((d / "timing.csv").string(), TimingCsv(s), why)) return false;
-  if (!WriteFileAtomically((d / "trajectories.csv").string(), TrajectoriesCsv(s), why)) {
-    return false;
-  }
-  if (s.campaign.per_trial &&
-      !WriteFileAtomically((d / "trials.csv").string(), PerTrialCsv(s), why)) {
-    return false;
-  }
-  return WriteFileAtomically((d / "meta.json").string(), MetaJson(s).dump(2) + "\n", why);
+  std::vector<std::pair<std::string, std::string>> files;
+  files.emplace_back((d / "summary.csv").string(), SummaryCsv(s));
+  files.emplace_back((d / "timing.csv").string(), TimingCsv(s));
+  files.emplace_back((d / "trajectories.csv").string(), TrajectoriesCsv(s));
+  if (s.campaign.per_trial) files.emplace_back((d / "trials.csv").string(), PerTrialCsv(s));
+  files.emplace_back((d / "meta.json").string(), MetaJson(s).dump(2) + "\n");
+  return WriteFilesAtomically(files, why);
 }
 
 }  // namespace bisac

@@ -18,6 +18,7 @@ PACKAGES=(
   python3-matplotlib       # figures under results/ (Debian's python3)
   libnlopt-cxx-dev         # NLopt SLSQP: a peer in bench/
   python3-cvxopt           # cvxopt: the letter's conic route, a peer in bench/
+  libopenmpi-dev openmpi-bin  # Open MPI: `bisac run --mpi` (BISAC_WITH_MPI, issue 7)
 )
 
 missing=()

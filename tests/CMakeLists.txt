@@ -37,3 +37,17 @@ bisac_add_test(nees_consistency_test)
 bisac_add_test(outage_test)
 bisac_add_test(campaign_test)
 add_dependencies(campaign_test bisac)  # runs the binary
+# Shards, merge and MPI (issue 7).
+bisac_add_test(shard_test)
+add_dependencies(shard_test bisac)  # runs the binary
+if(BISAC_WITH_MPI)
+  bisac_add_test(mpi_test)
+  target_compile_definitions(mpi_test PRIVATE BISAC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(mpi_test bisac)  # runs the binary under mpirun
+endif()
+# Hardening (issue 6).
+bisac_add_test(robustness_test)
+bisac_add_test(cli_bad_input_test)
+add_dependencies(cli_bad_input_test bisac)  # runs the binary
+bisac_add_test(faults_test)
+add_dependencies(faults_test bisac)  # runs the binary

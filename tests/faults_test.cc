@@ -1,0 +1,198 @@
+// Faults (issue 6): SIGINT / SIGTERM during a campaign and a full disk (a file
+// size limit, RLIMIT_FSIZE, in the child with SIGXFSZ ignored so write()
+// fails with EFBIG) leave every earlier result intact and no partial or
+// temporary file; a rerun of the same command after an interrupt says on
+// stderr that it starts clean, and completes.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "bisac_process.h"
+
+namespace bisac {
+namespace {
+
+using bisac::testing::Child;
+using bisac::testing::ReadText;
+using bisac::testing::RunBisac;
+using bisac::testing::ScratchDir;
+using bisac::testing::WriteText;
+using namespace std::chrono_literals;
+
+// Every file of a folder with its content.
+std::map<std::string, std::string> Snapshot(const std::string& dir) {
+  std::map<std::string, std::string> m;
+  if (!std::filesystem::exists(dir)) return m;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    m[e.path().filename().string()] = ReadText(e.path().string());
+  }
+  return m;
+}
+
+bool HasTemporaryFiles(const std::string& dir) {
+  if (!std::filesystem::exists(dir)) return false;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) return true;
+  }
+  return false;
+}
+
+// Runs `bisac ARGS` with a file size limit of `limit_bytes` (SIGXFSZ ignored:
+// a write past the limit fails with EFBIG, as on a full disk).
+bisac::testing::RunResult RunWithFileSizeLimit(const std::vector<std::string>& args, rlim_t limit_bytes) {
+  std::vector<std::string> full = {bisac::testing::BisacBinary()};
+  full.insert(full.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : full) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // stderr into a pipe: the limit applies to files only.
+    ::dup2(fds[1], 2);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null >= 0) ::dup2(null, 1);
+    ::signal(SIGXFSZ, SIG_IGN);  // kept across exec
+    const struct rlimit rl = {limit_bytes, limit_bytes};
+    ::setrlimit(RLIMIT_FSIZE, &rl);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  bisac::testing::RunResult r;
+  char buf[4096];
+  ssize_t n;
+  while ((n = ::read(fds[0], buf, sizeof buf)) > 0) r.err.append(buf, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+const char* kSmall = "trials = 2\nschemes = [\"maneuverable\"]\n[scenario]\nnum_slots = 3\n";
+// Larger outputs (per-trial rows): the size limit is hit after the first files.
+const char* kLarger =
+    "trials = 40\nschemes = [\"static\", \"maneuverable\"]\nper_trial = true\n[scenario]\nnum_slots = 4\n"
+    "[sweep]\nsnr_threshold_db = [\"off\", 20]\n";
+const char* kLong = "trials = 100000\nseed = 1\npsi = 3e-7\n[sweep]\nsnr_threshold_db = [\"off\", 25]\n";
+
+TEST(FaultsTest, FullDiskLeavesTheEarlierResultsIntact) {
+  ScratchDir dir("faults_disk");
+  const std::string out = dir / "out";
+  WriteText(dir / "small.toml", kSmall);
+  WriteText(dir / "larger.toml", kLarger);
+  const auto first = RunBisac({"run", dir / "small.toml", "--out", out, "--quiet"}, dir.path());
+  ASSERT_EQ(first.status, 0) << first.err;
+  const auto before = Snapshot(out);
+  ASSERT_EQ(before.count("meta.json"), 1u);
+
+  // The sizes of the new outputs, from a run with room (in another folder).
+  const auto probe = RunBisac({"run", dir / "larger.toml", "--out", dir / "probe", "--quiet"}, dir.path());
+  ASSERT_EQ(probe.status, 0) << probe.err;
+  std::size_t largest = 0;
+  for (const auto& [name, text] : Snapshot(dir / "probe")) largest = std::max(largest, text.size());
+  ASSERT_GT(largest, 4096u);
+  // Limits from "nothing fits" to "all but the largest file fits".
+  for (const rlim_t limit : {rlim_t{0}, rlim_t{512}, rlim_t{4096}, rlim_t(largest / 2), rlim_t(largest - 1)}) {
+    SCOPED_TRACE("RLIMIT_FSIZE = " + std::to_string(limit));
+    const auto r = RunWithFileSizeLimit({"run", dir / "larger.toml", "--out", out, "--quiet"}, limit);
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_NE(r.err.find("bisac run: error: cannot write"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+    EXPECT_TRUE(Snapshot(out) == before) << "the earlier results changed";
+    EXPECT_FALSE(HasTemporaryFiles(out));
+  }
+  // With room again the same command completes.
+  const auto ok = RunBisac({"run", dir / "larger.toml", "--out", out, "--quiet"}, dir.path());
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  EXPECT_FALSE(Snapshot(out) == before);
+  EXPECT_EQ(Snapshot(out).count("trials.csv"), 1u);
+}
+
+TEST(FaultsTest, FullDiskOnEpisodeAndCalibrationWritesNoPartialFile) {
+  ScratchDir dir("faults_disk2");
+  const std::string trace = dir / "trace.csv";
+  WriteText(trace, "earlier\n");
+  const auto r = RunWithFileSizeLimit({"episode", "--trace", trace}, 256);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("bisac episode: error: cannot write"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadText(trace), "earlier\n");
+  EXPECT_FALSE(HasTemporaryFiles(dir.path()));
+  const std::string conv = dir / "conv.csv";
+  const auto c = RunWithFileSizeLimit({"convergence", "--pt-dbm", "40", "--out", conv}, 16);
+  EXPECT_EQ(c.status, 1) << c.err;
+  EXPECT_FALSE(std::filesystem::exists(conv));
+  EXPECT_FALSE(HasTemporaryFiles(dir.path()));
+}
+
+struct Interrupted {
+  int status;
+  std::string err;
+};
+
+Interrupted RunAndSignal(const std::vector<std::string>& args, const std::string& scratch, int sig,
+                         std::chrono::milliseconds after) {
+  std::vector<std::string> full = {bisac::testing::BisacBinary()};
+  full.insert(full.end(), args.begin(), args.end());
+  const std::string err_path = scratch + "/sig_stderr.txt";
+  Child child(full, err_path);
+  std::this_thread::sleep_for(after);
+  child.Signal(sig);
+  Interrupted o;
+  o.status = child.Wait(30s);
+  o.err = ReadText(err_path);
+  return o;
+}
+
+TEST(FaultsTest, InterruptKeepsEarlierResultsAndTheRerunSaysItStartsClean) {
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig == SIGINT ? "SIGINT" : "SIGTERM");
+    ScratchDir dir("faults_sig");
+    const std::string out = dir / "out";
+    WriteText(dir / "long.toml", kLong);
+    const std::vector<std::string> cmd = {"run", dir / "long.toml", "--out", out, "--quiet"};
+
+    // No earlier results: interrupted, nothing written; the rerun says it starts clean.
+    const Interrupted a = RunAndSignal(cmd, dir.path(), sig, 700ms);
+    EXPECT_EQ(a.status, 128 + sig) << a.err;
+    EXPECT_NE(a.err.find("no complete results in " + out + " from an earlier run; starting clean"),
+              std::string::npos) << a.err;
+    EXPECT_FALSE(std::filesystem::exists(out + "/meta.json"));
+    EXPECT_FALSE(HasTemporaryFiles(out));
+    const Interrupted b = RunAndSignal(cmd, dir.path(), sig, 700ms);
+    EXPECT_EQ(b.status, 128 + sig) << b.err;
+    EXPECT_NE(b.err.find("starting clean"), std::string::npos) << b.err;
+
+    // Earlier complete results: the interrupted rerun leaves them byte for byte.
+    WriteText(dir / "small.toml", kSmall);
+    const auto done = RunBisac({"run", dir / "small.toml", "--out", out, "--quiet"}, dir.path());
+    ASSERT_EQ(done.status, 0) << done.err;
+    const auto before = Snapshot(out);
+    const Interrupted c = RunAndSignal(cmd, dir.path(), sig, 700ms);
+    EXPECT_EQ(c.status, 128 + sig) << c.err;
+    EXPECT_NE(c.err.find("holds complete results of an earlier run; starting clean"), std::string::npos)
+        << c.err;
+    EXPECT_TRUE(Snapshot(out) == before) << "the earlier results changed";
+    EXPECT_FALSE(HasTemporaryFiles(out));
+  }
+}
+
+}  // namespace
+}  // namespace bisac
