@@ -93,7 +93,7 @@ def fig2_convergence(run, out):
     ax.set_ylabel("CRB at $\\hat u[n|n-1]$ [m$^2$]")
     ax.set_title("Fig. 2: SCA convergence (maneuverable, slot 2)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5))
     save(fig, os.path.join(out, "fig2_convergence.png"))
 
 
@@ -247,9 +247,11 @@ def tables(summary, meta, run, out_dir, peers_path):
                  f"{meta.get('threads')} threads, wall time {meta.get('wall_time_s', 0):.1f} s "
                  f"(+ ψ calibration {meta.get('calibration_wall_time_s', 0):.1f} s).\n")
     cal = meta.get("calibration") or {}
+    cal_iters = cal.get("iterations", [])
+    cal_iters = len(cal_iters) if isinstance(cal_iters, list) else cal_iters
     lines.append(f"ψ used: {meta.get('psi_used'):.6g} ({meta.get('psi_source')})"
                  + (f"; coverage {cal.get('coverage', math.nan):.4f} ± {cal.get('coverage_se', math.nan):.4f}"
-                    f" (target p), {cal.get('iterations', '?')} iterations" if cal else "") + "\n")
+                    f" (target p), {cal_iters} fixed-point iterations" if cal else "") + "\n")
 
     header = ["scheme", "RMSE pos [m]", "95 % CI [m]", "√PCRB [m]", "mean CRB(u) [m²]",
               "mean CRB(û) [m²]", "outage", "ANEES", "ANEES 95 % χ²", "coverage", "SCA iters",
