@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -122,6 +123,41 @@ inline RunResult RunBisac(const std::vector<std::string>& args, const std::strin
   r.status = child.Wait(timeout);
   r.err = ReadText(err_path);
   return r;
+}
+
+// CSV helpers: the lines of a text, the cells of one line.
+inline std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+inline std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+// The CSV without one column (e.g. trajectories.csv without its wall-time
+// column solve_us).
+inline std::string DropColumn(const std::string& csv, const std::string& column) {
+  const std::vector<std::string> lines = Lines(csv);
+  const std::vector<std::string> header = Split(lines.at(0));
+  const auto it = std::find(header.begin(), header.end(), column);
+  if (it == header.end()) return csv;
+  const std::size_t k = it - header.begin();
+  std::string out;
+  for (const std::string& l : lines) {
+    std::vector<std::string> cells = Split(l);
+    cells.erase(cells.begin() + k);
+    for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
+    out += "\n";
+  }
+  return out;
 }
 
 }  // namespace bisac::testing

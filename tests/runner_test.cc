@@ -18,9 +18,12 @@
 namespace bisac {
 namespace {
 
+using bisac::testing::DropColumn;
+using bisac::testing::Lines;
 using bisac::testing::ReadText;
 using bisac::testing::RunBisac;
 using bisac::testing::ScratchDir;
+using bisac::testing::Split;
 using bisac::testing::WriteText;
 
 // 130 trials: two full blocks of 64 and a partial one, so the block fold is
@@ -35,39 +38,6 @@ num_slots = 8
 [sweep]
 snr_threshold_db = ["off", 35]
 )";
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
-
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
-}
-
-// The CSV without one column.
-std::string DropColumn(const std::string& csv, const std::string& column) {
-  const std::vector<std::string> lines = Lines(csv);
-  const std::vector<std::string> header = Split(lines.at(0));
-  const auto it = std::find(header.begin(), header.end(), column);
-  if (it == header.end()) return csv;
-  const std::size_t k = it - header.begin();
-  std::string out;
-  for (const std::string& l : lines) {
-    std::vector<std::string> cells = Split(l);
-    cells.erase(cells.begin() + k);
-    for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
-    out += "\n";
-  }
-  return out;
-}
 
 TEST(RunnerTest, SummaryIsByteIdenticalForOneAndTwoThreadsAndReruns) {
   ScratchDir dir("runner");

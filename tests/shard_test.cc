@@ -22,9 +22,12 @@
 namespace bisac {
 namespace {
 
+using bisac::testing::DropColumn;
+using bisac::testing::Lines;
 using bisac::testing::ReadText;
 using bisac::testing::RunBisac;
 using bisac::testing::ScratchDir;
+using bisac::testing::Split;
 using bisac::testing::WriteText;
 
 // 300 trials: four full blocks of 64 and a short one (44), two points, every
@@ -51,39 +54,6 @@ per_trial = true
 [scenario]
 num_slots = 5
 )";
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
-
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
-}
-
-// trajectories.csv without its wall-time column (solve_us).
-std::string DropColumn(const std::string& csv, const std::string& column) {
-  const std::vector<std::string> lines = Lines(csv);
-  const std::vector<std::string> header = Split(lines.at(0));
-  const auto it = std::find(header.begin(), header.end(), column);
-  if (it == header.end()) return csv;
-  const std::size_t k = it - header.begin();
-  std::string out;
-  for (const std::string& l : lines) {
-    std::vector<std::string> cells = Split(l);
-    cells.erase(cells.begin() + k);
-    for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
-    out += "\n";
-  }
-  return out;
-}
 
 std::string ShardPath(const std::string& dir, int i, int n) {
   return dir + "/" + ShardFileName(ShardSpec{static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(n)});
