@@ -17,6 +17,7 @@ add_library(bisac_montecarlo STATIC
   signals.cc
   statistics.cc
   summary_writer.cc
+  text_file.cc
 )
 add_library(bisac::montecarlo ALIAS bisac_montecarlo)
 target_link_libraries(bisac_montecarlo

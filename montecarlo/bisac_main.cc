@@ -79,6 +79,13 @@ int Usage(const std::string& cmd, const std::string& message) {
   return kUsageError;
 }
 
+// --progress-every S: absent, or a finite number of seconds > 0.
+bool ProgressEveryIsValid(const std::optional<double>& seconds, std::string* why) {
+  if (!seconds || (std::isfinite(*seconds) && *seconds > 0.0)) return true;
+  *why = fmt::format("--progress-every = {}: must be a finite number of seconds > 0", *seconds);
+  return false;
+}
+
 // Options every model subcommand shares: the scenario file and the overrides.
 struct ScenarioArgs {
   std::string scenario_path;
@@ -166,6 +173,9 @@ int main(int argc, char** argv) {
   run->add_option("--trials", run_trials, "trials per sweep point (default: the campaign's; calibration_trials unchanged)");
   run->add_option("--seed", run_seed, "campaign seed (default: the campaign's)");
   run->add_flag("--quiet", run_quiet, "no progress on stderr");
+  std::optional<double> run_progress_s;
+  run->add_option("--progress-every", run_progress_s,
+                  "S: a progress line every S seconds even when stderr is not a terminal (job logs)");
   // Cluster runs (issue 7; montecarlo/cluster_command.h).
   std::string run_shard;
   bool run_mpi = false;
@@ -195,6 +205,9 @@ int main(int argc, char** argv) {
   calibrate->add_option("--threads", cal_threads, "OpenMP threads (default 2)");
   calibrate->add_option("--json", cal_json, "also write the result as JSON to this file");
   calibrate->add_flag("--quiet", cal_quiet, "no progress on stderr");
+  std::optional<double> cal_progress_s;
+  calibrate->add_option("--progress-every", cal_progress_s,
+                        "S: a progress line every S seconds even when stderr is not a terminal (job logs)");
   cal_args.Add(calibrate, /*with_pt=*/true);
 
   try {
@@ -269,6 +282,7 @@ int main(int argc, char** argv) {
       campaign.seed = static_cast<std::uint64_t>(*run_seed);
     }
     if (!campaign.IsValid(&why)) return Usage("run", why);
+    if (!ProgressEveryIsValid(run_progress_s, &why)) return Usage("run", why);
     const std::string dir = out_dir.empty() ? campaign.output_dir : out_dir;
     if (!run_shard.empty() || run_mpi) {
       bisac::ClusterRunArgs cargs;
@@ -280,6 +294,7 @@ int main(int argc, char** argv) {
       cargs.dir = dir;
       cargs.threads = run_threads;
       cargs.quiet = run_quiet;
+      cargs.progress_every_s = run_progress_s.value_or(0.0);
       return bisac::ClusterRunCommand(cargs, campaign);
     }
 
@@ -295,6 +310,7 @@ int main(int argc, char** argv) {
     bisac::RunOptions options;
     options.threads = run_threads;
     options.progress = !run_quiet && bisac::StderrIsTerminal();
+    if (!run_quiet) options.progress_every_s = run_progress_s.value_or(0.0);
     options.stop = &bisac::InterruptFlag();
     bisac::CampaignSummary summary;
     bisac::RunStatus status;
@@ -327,6 +343,7 @@ int main(int argc, char** argv) {
   if (calibrate->parsed()) {
     bisac::Scenario s;
     if (!cal_args.Resolve(&s, &why)) return Usage("calibrate-psi", why);
+    if (!ProgressEveryIsValid(cal_progress_s, &why)) return Usage("calibrate-psi", why);
     if (cal_trials < 1) {
       return Usage("calibrate-psi", "--trials = " + std::to_string(cal_trials) + ": must be an integer >= 1");
     }
@@ -341,7 +358,8 @@ int main(int argc, char** argv) {
     if (!options.IsValid(&why)) return Usage("calibrate-psi", "--" + why);
     bisac::InstallInterruptHandlers();
     options.stop = &bisac::InterruptFlag();
-    bisac::ProgressMeter progress(!cal_quiet && bisac::StderrIsTerminal(), options.trials);
+    bisac::ProgressMeter progress(!cal_quiet && bisac::StderrIsTerminal(), options.trials,
+                                  cal_quiet ? 0.0 : cal_progress_s.value_or(0.0));
     options.progress = &progress;
     bisac::PsiCalibration result;
     const bisac::RunStatus status = bisac::CalibratePsi(s, options, &result, &why);

@@ -14,6 +14,7 @@
 #include <toml++/toml.h>
 
 #include "montecarlo/scenario_file.h"
+#include "montecarlo/text_file.h"
 
 namespace bisac {
 namespace {
@@ -496,14 +497,9 @@ bool ParseCampaign(std::string_view text, const std::string& source, Campaign* o
 }
 
 bool LoadCampaignFile(const std::string& path, Campaign* c, std::string* why) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (why != nullptr) *why = path + ": cannot open the campaign file";
-    return false;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ParseCampaign(ss.str(), path, c, why);
+  std::string text;
+  if (!ReadConfigFile(path, &text, why)) return false;
+  return ParseCampaign(text, path, c, why);
 }
 
 }  // namespace bisac

@@ -61,6 +61,7 @@ int ClusterRunCommand(const ClusterRunArgs& args, const Campaign& loaded) {
   RunOptions options;
   options.threads = args.threads;
   options.progress = !args.quiet && StderrIsTerminal();
+  options.progress_every_s = args.quiet ? 0.0 : args.progress_every_s;
   options.stop = &InterruptFlag();
 
   if (!args.shard.empty()) {

@@ -23,6 +23,7 @@ struct ClusterRunArgs {
   std::string dir;                      // --out (or the campaign's output)
   int threads = 2;
   bool quiet = false;
+  double progress_every_s = 0.0;        // --progress-every, validated
 };
 
 // `campaign` is what `bisac run` loaded (overrides applied); the file is

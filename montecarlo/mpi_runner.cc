@@ -39,7 +39,10 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   const auto start = std::chrono::steady_clock::now();
   RunOptions options = options_in;
-  if (rank != 0) options.progress = false;
+  if (rank != 0) {
+    options.progress = false;
+    options.progress_every_s = 0.0;
+  }
 
   const auto ranks = static_cast<std::uint64_t>(size);
   const std::uint64_t blocks = BlockCount(campaign.trials);
@@ -58,7 +61,8 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
   }
   ProgressMeter progress(options.progress,
                          planned_points.size() * mine * campaign.schemes.size() +
-                             (campaign.calibrate_psi ? campaign.calibration_trials : 0));
+                             (campaign.calibrate_psi ? campaign.calibration_trials : 0),
+                         options.progress_every_s);
 
   PreparedCampaign prepared;
   RunStatus st;

@@ -25,8 +25,9 @@ double Since(std::chrono::steady_clock::time_point t, std::chrono::steady_clock:
 
 bool StderrIsTerminal() { return ::isatty(2) == 1; }
 
-ProgressMeter::ProgressMeter(bool enabled, std::uint64_t total_episodes)
-    : enabled_(enabled),
+ProgressMeter::ProgressMeter(bool enabled, std::uint64_t total_episodes, double log_interval_s)
+    : enabled_(enabled || log_interval_s > 0.0),
+      log_interval_s_(log_interval_s > 0.0 ? log_interval_s : 0.0),
       total_(total_episodes),
       start_(std::chrono::steady_clock::now()),
       stage_start_(start_),
@@ -54,7 +55,8 @@ void ProgressMeter::Print() {
   std::unique_lock<std::mutex> lock(mu_, std::try_to_lock);
   if (!lock.owns_lock()) return;
   const auto now = std::chrono::steady_clock::now();
-  if (now - last_print_ < std::chrono::milliseconds(250)) return;
+  const bool log_form = log_interval_s_ > 0.0;
+  if (Since(last_print_, now) < (log_form ? log_interval_s_ : 0.25)) return;
   last_print_ = now;
   const double elapsed = Since(start_, now);
   const double stage_elapsed = Since(stage_start_, now);
@@ -65,13 +67,17 @@ void ProgressMeter::Print() {
   const double ep_rate = elapsed > 0.0 ? static_cast<double>(done) / elapsed : 0.0;
   const double eta = ep_rate > 0.0 && total >= done ? static_cast<double>(total - done) / ep_rate : -1.0;
   const std::string line = fmt::format(
-      "\r{}: {}/{} trials, {:.1f} trials/s; overall {:.1f} %, elapsed {}, ETA {}\x1b[K", stage_,
-      sd, stage_total_, rate,
+      "{}: {}/{} trials, {:.1f} trials/s; overall {:.1f} %, elapsed {}, ETA {}", stage_, sd,
+      stage_total_, rate,
       total > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 0.0,
       Duration(elapsed), Duration(eta));
-  std::fputs(line.c_str(), stderr);
+  if (log_form) {
+    std::fputs(("progress: " + line + "\n").c_str(), stderr);
+  } else {
+    std::fputs(("\r" + line + "\x1b[K").c_str(), stderr);
+    printed_ = true;  // a line to clear in Finish()
+  }
   std::fflush(stderr);
-  printed_ = true;
 }
 
 void ProgressMeter::Finish() {

@@ -4,6 +4,10 @@
 // numbers of schemes weigh right. Printed only when enabled (the commands
 // enable it when stderr is a terminal and --quiet is not given); TrialDone is
 // safe to call from any thread.
+//
+// Two forms: on a terminal, one line rewritten in place (`\r`) at most every
+// 0.25 s; in log form (`--progress-every S`, for job logs that are not a
+// terminal, e.g. Slurm's), a whole line ending in a newline every S seconds.
 #ifndef BISAC_MONTECARLO_PROGRESS_H_
 #define BISAC_MONTECARLO_PROGRESS_H_
 
@@ -17,14 +21,15 @@ namespace bisac {
 
 class ProgressMeter {
  public:
-  // `total_episodes`: the planned work.
-  ProgressMeter(bool enabled, std::uint64_t total_episodes);
+  // `total_episodes`: the planned work. `log_interval_s` > 0 selects the log
+  // form with that interval (and enables the meter); 0 the terminal form.
+  ProgressMeter(bool enabled, std::uint64_t total_episodes, double log_interval_s = 0.0);
   ~ProgressMeter();
 
   // Starts a stage of `trials` trials, labelled `stage`.
   void SetStage(const std::string& stage, std::uint64_t trials);
   // One trial of the stage finished; it ran `episodes` episodes. Prints at
-  // most every 0.25 s.
+  // most every 0.25 s (terminal form) or every log interval (log form).
   void TrialDone(std::uint64_t episodes);
   // Adds to the planned work (a calibration iteration that was not planned).
   void AddTotal(std::uint64_t episodes);
@@ -36,6 +41,7 @@ class ProgressMeter {
  private:
   void Print();
   bool enabled_;
+  double log_interval_s_;  // > 0: log form
   std::atomic<std::uint64_t> done_{0};   // episodes
   std::atomic<std::uint64_t> total_;     // episodes
   std::atomic<std::uint64_t> stage_done_{0};  // trials

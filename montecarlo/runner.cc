@@ -62,6 +62,12 @@ bool RunOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = fmt::format("threads = {}: must be an integer >= 1", threads);
     return false;
   }
+  if (!(std::isfinite(progress_every_s) && progress_every_s >= 0.0)) {
+    if (why != nullptr) {
+      *why = fmt::format("progress-every = {}: must be a finite number of seconds > 0", progress_every_s);
+    }
+    return false;
+  }
   return true;
 }
 
@@ -289,7 +295,7 @@ RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
   const std::uint64_t planned =
       planned_points.size() * campaign_in.trials * campaign_in.schemes.size() +
       (campaign_in.calibrate_psi ? campaign_in.calibration_trials : 0);
-  ProgressMeter progress(options.progress, planned);
+  ProgressMeter progress(options.progress, planned, options.progress_every_s);
 
   PreparedCampaign prepared;
   RunStatus st = PrepareCampaign(campaign_in, options, &progress, &prepared, why);

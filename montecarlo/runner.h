@@ -35,7 +35,9 @@ namespace bisac {
 
 struct RunOptions {
   int threads = 2;
-  bool progress = false;                   // progress line on stderr
+  bool progress = false;                   // progress line on stderr (terminal form)
+  double progress_every_s = 0.0;           // > 0: a progress line every this many seconds
+                                           // (log form, for job logs; montecarlo/progress.h)
   const std::atomic<int>* stop = nullptr;  // interrupt flag (may be null)
 
   bool IsValid(std::string* why) const;

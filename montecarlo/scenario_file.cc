@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "montecarlo/text_file.h"
+
 namespace bisac {
 namespace {
 
@@ -242,9 +244,11 @@ bool ApplyScenarioTable(const toml::table& table, std::string_view where,
 }
 
 bool LoadScenarioFile(const std::string& path, Scenario* s, std::string* why) {
+  std::string text;
+  if (!ReadConfigFile(path, &text, why)) return false;
   toml::table table;
   try {
-    table = toml::parse_file(path);
+    table = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     if (why != nullptr) {
       *why = path + ":" + std::to_string(e.source().begin.line) + ": " +

@@ -20,6 +20,7 @@
 #include "montecarlo/build_info.h"
 #include "montecarlo/byte_codec.h"
 #include "montecarlo/progress.h"
+#include "montecarlo/text_file.h"
 #include "montecarlo/trial_blocks.h"
 
 #ifndef BISAC_VERSION
@@ -317,15 +318,8 @@ bool DecodeBlockPartial(std::string_view in, const PreparedCampaign& prepared, B
 bool LoadCampaignSource(const std::string& path, std::optional<std::uint64_t> trials,
                         std::optional<std::uint64_t> seed, CampaignSource* src,
                         Campaign* campaign, std::string* why) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (why != nullptr) *why = path + ": cannot open: " + std::strerror(errno);
-    return false;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
   CampaignSource s;
-  s.text = ss.str();
+  if (!ReadConfigFile(path, &s.text, why)) return false;
   s.source = path;
   Campaign c;
   if (!ParseCampaign(s.text, path, &c, why)) return false;
@@ -534,7 +528,8 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
   }
   ProgressMeter progress(options.progress,
                          planned_points.size() * mine * campaign.schemes.size() +
-                             (campaign.calibrate_psi ? campaign.calibration_trials : 0));
+                             (campaign.calibrate_psi ? campaign.calibration_trials : 0),
+                         options.progress_every_s);
   PreparedCampaign prepared;
   RunStatus st = PrepareCampaign(campaign, options, &progress, &prepared, why);
   if (st != RunStatus::kOk) return st;

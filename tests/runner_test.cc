@@ -67,6 +67,47 @@ TEST(RunnerTest, SummaryIsByteIdenticalForOneAndTwoThreadsAndReruns) {
   EXPECT_EQ(DropColumn(trajectories[1], "solve_us"), DropColumn(trajectories[2], "solve_us"));
 }
 
+// `--progress-every S` prints whole progress lines into a stderr that is not a
+// terminal (a job log); without it such a stderr gets none. Neither changes
+// the summary.
+TEST(RunnerTest, ProgressEveryWritesLogLinesAndLeavesTheSummaryAlone) {
+  ScratchDir dir("runner_progress");
+  const std::string file = dir / "small.toml";
+  WriteText(file, kSmall);
+  const auto quiet = RunBisac({"run", file, "--out", dir / "quiet", "--quiet"}, dir.path());
+  ASSERT_EQ(quiet.status, 0) << quiet.err;
+  const auto count_progress = [](const std::string& err) {
+    int n = 0;
+    for (const std::string& line : Lines(err)) {
+      if (line.rfind("progress: ", 0) != 0) continue;
+      ++n;
+      EXPECT_NE(line.find(" trials/s; overall "), std::string::npos) << line;
+      EXPECT_NE(line.find(", ETA "), std::string::npos) << line;
+    }
+    return n;
+  };
+  const auto plain = RunBisac({"run", file, "--out", dir / "plain"}, dir.path());
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  EXPECT_EQ(count_progress(plain.err), 0) << plain.err;
+  EXPECT_EQ(plain.err.find('\r'), std::string::npos);
+
+  const auto logged = RunBisac({"run", file, "--out", dir / "logged", "--progress-every", "0.001"}, dir.path());
+  ASSERT_EQ(logged.status, 0) << logged.err;
+  EXPECT_GE(count_progress(logged.err), 2) << logged.err;
+  EXPECT_EQ(logged.err.find('\r'), std::string::npos) << "log form: no carriage returns";
+  EXPECT_EQ(ReadText(dir / "logged/summary.csv"), ReadText(dir / "quiet/summary.csv"));
+
+  const auto shard = RunBisac({"run", file, "--out", dir / "shard", "--shard", "0/2", "--progress-every", "0.001"},
+                              dir.path());
+  ASSERT_EQ(shard.status, 0) << shard.err;
+  EXPECT_GE(count_progress(shard.err), 1) << shard.err;
+
+  const auto silenced =
+      RunBisac({"run", file, "--out", dir / "silenced", "--quiet", "--progress-every", "0.001"}, dir.path());
+  ASSERT_EQ(silenced.status, 0) << silenced.err;
+  EXPECT_EQ(count_progress(silenced.err), 0) << "--quiet wins";
+}
+
 TEST(RunnerTest, InProcessRunsAgreeForOneAndThreeThreads) {
   Campaign c;
   std::string why;
