@@ -1,10 +1,21 @@
 #include "core/scenario.h"
 
 #include <cmath>
+#include <initializer_list>
 #include <sstream>
+#include <string>
+#include <string_view>
 
 namespace bisac {
 namespace {
+
+// Joins pieces into one string (GCC 12 warns, falsely, -Wrestrict on
+// `"literal" + std::string&&` chains).
+std::string Cat(std::initializer_list<std::string_view> parts) {
+  std::string out;
+  for (std::string_view p : parts) out.append(p);
+  return out;
+}
 
 std::string Fmt(double v) {
   std::ostringstream os;
@@ -12,6 +23,8 @@ std::string Fmt(double v) {
   os << v;
   return os.str();
 }
+
+constexpr double kMaxCoordinate_m = ScenarioLimits::kMaxCoordinate_m;
 
 // A small helper collecting the first failure with its field, value and rule.
 class Checker {
@@ -24,7 +37,7 @@ class Checker {
     if (!ok_) return;
     ok_ = false;
     if (why_ != nullptr) {
-      *why_ = std::string(field) + " = " + value + ": " + std::string(rule);
+      *why_ = Cat({field, " = ", value, ": ", rule});
     }
   }
   void Finite(std::string_view field, double v) {
@@ -58,16 +71,40 @@ class Checker {
       Fail(field, Fmt(v), "must lie in [0, 1]");
     }
   }
+  // A finite number in [lo, hi] (`unit` for the message, e.g. "m"). The
+  // bounds of the positive model constants (issue 6) are physically generous
+  // and keep every product the model forms finite; tests/robustness_test.cc
+  // draws every field over its whole range.
+  void Within(std::string_view field, double v, double lo, double hi, std::string_view unit) {
+    Finite(field, v);
+    if (std::isfinite(v) && !(v >= lo && v <= hi)) {
+      Fail(field, Fmt(v),
+           Cat({"must be a finite number in [", Fmt(lo), ", ", Fmt(hi), "]", unit.empty() ? "" : " ", unit}));
+    }
+  }
+  void IntWithin(std::string_view field, int v, int lo, int hi) {
+    if (v < lo || v > hi) {
+      Fail(field, std::to_string(v),
+           Cat({"must be an integer in [", std::to_string(lo), ", ", std::to_string(hi), "]"}));
+    }
+  }
+  // Both coordinates finite with |coordinate| <= kMaxCoordinate_m.
+  void Position(std::string_view field, const Vec2& v) {
+    FiniteVec(field, v);
+    if (v.allFinite() && !(v.cwiseAbs().maxCoeff() <= kMaxCoordinate_m)) {
+      Fail(field, Cat({"(", Fmt(v.x()), ", ", Fmt(v.y()), ")"}),
+           Cat({"both coordinates must lie in [-", Fmt(kMaxCoordinate_m), ", ", Fmt(kMaxCoordinate_m), "] m"}));
+    }
+  }
   void AtLeast(std::string_view field, int v, int lo) {
     if (v < lo) {
       Fail(field, std::to_string(v),
-           "must be an integer >= " + std::to_string(lo));
+           Cat({"must be an integer >= ", std::to_string(lo)}));
     }
   }
   void FiniteVec(std::string_view field, const Vec2& v) {
     if (!v.allFinite()) {
-      Fail(field, "(" + Fmt(v.x()) + ", " + Fmt(v.y()) + ")",
-           "both coordinates must be finite numbers [m]");
+      Fail(field, Cat({"(", Fmt(v.x()), ", ", Fmt(v.y()), ")"}), "both coordinates must be finite numbers [m]");
     }
   }
 
@@ -116,56 +153,56 @@ double DbmToWatt(double dbm) { return std::pow(10.0, (dbm - 30.0) / 10.0); }
 double DbToLinear(double db) { return std::pow(10.0, db / 10.0); }
 
 bool Scenario::IsValid(std::string* why) const {
+  // The ranges are listed in core/scenario.h (ScenarioLimits) and the README.
+  using L = ScenarioLimits;
   Checker c(why);
-  c.Positive("slot_s", slot_s);
-  c.AtLeast("num_slots", num_slots, 2);
-  c.Positive("altitude1_m", altitude1_m);
-  c.Positive("altitude2_m", altitude2_m);
-  c.AtLeast("num_tx_antennas", num_tx_antennas, 1);
-  c.AtLeast("num_rx_antennas", num_rx_antennas, 1);
+  c.Within("slot_s", slot_s, L::kMinSlot_s, L::kMaxSlot_s, "s");
+  c.IntWithin("num_slots", num_slots, 2, L::kMaxSlots);
+  c.Within("altitude1_m", altitude1_m, L::kMinAltitude_m, L::kMaxAltitude_m, "m");
+  c.Within("altitude2_m", altitude2_m, L::kMinAltitude_m, L::kMaxAltitude_m, "m");
+  c.IntWithin("num_tx_antennas", num_tx_antennas, 1, L::kMaxAntennas);
+  c.IntWithin("num_rx_antennas", num_rx_antennas, 1, L::kMaxAntennas);
   // Powers in dBm and gains in dB lie in [-300, 300] (issue 6: beyond that
   // the linear value overflows to inf or underflows to 0).
   c.Decibels("tx_power_dbm", tx_power_dbm);
   c.Decibels("comm_noise_dbm", comm_noise_dbm);
   c.Decibels("radar_noise_dbm", radar_noise_dbm);
   c.Decibels("beta0_db", beta0_db);
-  c.Positive("path_loss_exponent", path_loss_exponent);
+  c.Within("path_loss_exponent", path_loss_exponent, L::kMinPathLossExponent, L::kMaxPathLossExponent, "");
   c.ClosedUnit("nlos_factor", nlos_factor);
-  c.Positive("los_e1", los_e1);
-  c.Positive("los_e2", los_e2);
-  c.Positive("matched_filter_gain", matched_filter_gain);
-  c.Positive("a_tau", a_tau);
-  c.Positive("reflection_power", reflection_power);
-  c.Positive("speed_of_light_mps", speed_of_light_mps);
-  c.NonNegative("process_var_x_m2", process_var_x_m2);
-  c.NonNegative("process_var_y_m2", process_var_y_m2);
-  c.NonNegative("process_var_vx_m2ps2", process_var_vx_m2ps2);
-  c.NonNegative("process_var_vy_m2ps2", process_var_vy_m2ps2);
-  c.FiniteVec("target_start_m", target_start_m);
-  c.NonNegative("target_speed_mps", target_speed_mps);
-  c.Finite("target_heading_deg", target_heading_deg);
-  c.Positive("init_var_pos_m2", init_var_pos_m2);
-  c.Positive("init_var_vel_m2ps2", init_var_vel_m2ps2);
-  c.AtLeast("iekf_iterations", iekf_iterations, 1);
-  c.Positive("iekf_step_tol_m", iekf_step_tol_m);
-  c.FiniteVec("uav1_start_m", uav1_start_m);
-  c.FiniteVec("uav2_start_m", uav2_start_m);
-  c.NonNegative("min_separation_m", min_separation_m);
-  c.Positive("max_speed_mps", max_speed_mps);
-  c.FiniteVec("uav2_fixed1_m", uav2_fixed1_m);
-  c.FiniteVec("uav2_fixed2_m", uav2_fixed2_m);
+  c.Within("los_e1", los_e1, L::kMinLosParameter, L::kMaxLosParameter, "");
+  c.Within("los_e2", los_e2, L::kMinLosParameter, L::kMaxLosParameter, "");
+  c.Within("matched_filter_gain", matched_filter_gain, L::kMinMatchedFilterGain, L::kMaxMatchedFilterGain, "");
+  c.Within("a_tau", a_tau, L::kMinATau, L::kMaxATau, "");
+  c.Within("reflection_power", reflection_power, L::kMinReflectionPower, L::kMaxReflectionPower, "");
+  c.Within("speed_of_light_mps", speed_of_light_mps, L::kMinSpeedOfLight_mps, L::kMaxSpeedOfLight_mps, "m/s");
+  c.Within("process_var_x_m2", process_var_x_m2, 0.0, L::kMaxVariance, "m^2");
+  c.Within("process_var_y_m2", process_var_y_m2, 0.0, L::kMaxVariance, "m^2");
+  c.Within("process_var_vx_m2ps2", process_var_vx_m2ps2, 0.0, L::kMaxVariance, "m^2/s^2");
+  c.Within("process_var_vy_m2ps2", process_var_vy_m2ps2, 0.0, L::kMaxVariance, "m^2/s^2");
+  c.Position("target_start_m", target_start_m);
+  c.Within("target_speed_mps", target_speed_mps, 0.0, L::kMaxSpeed_mps, "m/s");
+  c.Within("target_heading_deg", target_heading_deg, -360.0, 360.0, "deg");
+  c.Within("init_var_pos_m2", init_var_pos_m2, L::kMinVariance, L::kMaxVariance, "m^2");
+  c.Within("init_var_vel_m2ps2", init_var_vel_m2ps2, L::kMinVariance, L::kMaxVariance, "m^2/s^2");
+  c.IntWithin("iekf_iterations", iekf_iterations, 1, L::kMaxIterations);
+  c.Within("iekf_step_tol_m", iekf_step_tol_m, L::kMinStepTol_m, L::kMaxStepTol_m, "m");
+  c.Position("uav1_start_m", uav1_start_m);
+  c.Position("uav2_start_m", uav2_start_m);
+  c.Within("min_separation_m", min_separation_m, 0.0, L::kMaxSeparation_m, "m");
+  c.Within("max_speed_mps", max_speed_mps, L::kMinMaxSpeed_mps, L::kMaxSpeed_mps, "m/s");
+  c.Position("uav2_fixed1_m", uav2_fixed1_m);
+  c.Position("uav2_fixed2_m", uav2_fixed2_m);
   if (snr_threshold_db.has_value()) {
     c.Decibels("snr_threshold_db", *snr_threshold_db);
   }
   c.OpenUnit("confidence_p", confidence_p);
-  c.NonNegative("psi", psi);
-  c.AtLeast("sca_max_iterations", sca_max_iterations, 1);
+  c.Within("psi", psi, 0.0, L::kMaxPsi, "");
+  c.IntWithin("sca_max_iterations", sca_max_iterations, 1, L::kMaxIterations);
   c.OpenUnit("sca_rel_tolerance", sca_rel_tolerance);  // eta in (0, 1), as ScaOptions
   if (c.ok() && (uav1_start_m - uav2_start_m).norm() < min_separation_m) {
-    c.Fail("uav1_start_m", "(" + Fmt(uav1_start_m.x()) + ", " +
-                               Fmt(uav1_start_m.y()) + ")",
-           "must be at least min_separation_m = " + Fmt(min_separation_m) +
-               " m from uav2_start_m");
+    c.Fail("uav1_start_m", Cat({"(", Fmt(uav1_start_m.x()), ", ", Fmt(uav1_start_m.y()), ")"}),
+           Cat({"must be at least min_separation_m = ", Fmt(min_separation_m), " m from uav2_start_m"}));
   }
   return c.ok();
 }

@@ -46,6 +46,33 @@ bool FromString(std::string_view s, ChannelErrorBound* v);
 bool FromString(std::string_view s, ScaSurrogate* v);
 bool FromString(std::string_view s, Tracker* v);
 
+// The allowed range of every bounded Scenario field (issue 6; chosen). Wide
+// enough for any physical study -- many decades around the letter's values --
+// and narrow enough that every product the model forms (gains, FIM, EKF
+// covariances, SCA steps) stays finite: tests/robustness_test.cc draws every
+// field over its whole range. Levels in dB/dBm lie in [-300, 300].
+struct ScenarioLimits {
+  static constexpr double kMinSlot_s = 1e-6, kMaxSlot_s = 1e3;         // Delta T [s]
+  static constexpr int kMaxSlots = 10000;  // N; a campaign keeps histograms per slot
+  static constexpr double kMinAltitude_m = 1e-3, kMaxAltitude_m = 1e5;  // H1, H2 [m]
+  // Nt, Nr: a channel vector costs O(Nt) per evaluation (core/channel.cc).
+  static constexpr int kMaxAntennas = 4096;
+  static constexpr double kMinPathLossExponent = 0.5, kMaxPathLossExponent = 10.0;  // alpha
+  static constexpr double kMinLosParameter = 1e-6, kMaxLosParameter = 1e3;          // e1, e2
+  static constexpr double kMinMatchedFilterGain = 1e-6, kMaxMatchedFilterGain = 1e12;  // G
+  static constexpr double kMinATau = 1e-15, kMaxATau = 1.0;                         // a_tau
+  static constexpr double kMinReflectionPower = 1e-30, kMaxReflectionPower = 1e3;   // |xi|^2
+  static constexpr double kMinSpeedOfLight_mps = 1.0, kMaxSpeedOfLight_mps = 1e10;  // c [m/s]
+  static constexpr double kMinVariance = 1e-12, kMaxVariance = 1e8;  // process / M[1] [m^2, m^2/s^2]
+  static constexpr double kMaxCoordinate_m = 1e7;   // |x|, |y| of every position [m]
+  static constexpr double kMaxSpeed_mps = 1e4;      // |v[1]|, V_max [m/s]
+  static constexpr double kMinMaxSpeed_mps = 1e-6;  // V_max [m/s]
+  static constexpr double kMaxSeparation_m = 1e6;   // d_min [m]
+  static constexpr double kMinStepTol_m = 1e-15, kMaxStepTol_m = 1e3;  // IEKF step tolerance [m]
+  static constexpr int kMaxIterations = 10000;      // IEKF and SCA caps
+  static constexpr double kMaxPsi = 1e3;            // psi
+};
+
 struct Scenario {
   // --- Time (letter) ---
   double slot_s = 0.5;   // Delta T, slot duration [s].
@@ -115,9 +142,10 @@ struct Scenario {
   double sca_rel_tolerance = 1e-4;   // eta, chosen.
   ScaSurrogate sca_surrogate = ScaSurrogate::kProximal;
 
-  // Returns true when the scenario can be simulated. Otherwise, when why is
-  // not null, sets it to one line naming the field, its value and what is
-  // allowed, e.g. "num_slots = 1: must be an integer >= 2".
+  // Returns true when the scenario can be simulated: every field within its
+  // ScenarioLimits range. Otherwise, when why is not null, sets it to one line
+  // naming the field, its value and what is allowed, e.g.
+  // "num_slots = 1: must be an integer in [2, 10000]".
   bool IsValid(std::string* why) const;
 };
 

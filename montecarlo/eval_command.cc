@@ -39,6 +39,13 @@ bool ParseVec2(const std::string& text, const std::string& arg, Vec2* out,
     *why = arg + " = '" + text + "': must be two finite numbers X,Y in metres";
     return false;
   }
+  // The scenario's position range (ScenarioLimits; beyond it distances overflow).
+  constexpr double kMax = ScenarioLimits::kMaxCoordinate_m;
+  static_assert(kMax == 1e7, "the message below names the range");
+  if (!(std::abs(x) <= kMax && std::abs(y) <= kMax)) {
+    *why = arg + " = '" + text + "': both coordinates must lie in [-10000000, 10000000] m";
+    return false;
+  }
   *out = Vec2(x, y);
   return true;
 }

@@ -70,6 +70,9 @@ TEST(CliBadInput, Eval) {
       {{"eval", "--u", "1,2", "--q1", "a,b", "--q2", "3,4"}, {"--q1", "'a,b'", "two finite numbers"}},
       {{"eval", "--u", "1,2", "--q1", "3,4", "--q2", "nan,0"}, {"--q2", "'nan,0'", "two finite numbers"}},
       {{"eval", "--u", "1,2", "--q1", "3,4", "--q2", "1e999,0"}, {"--q2", "1e999", "two finite numbers"}},
+      {{"eval", "--u", "1,2", "--q1", "3,4", "--q2", "1e300,0"}, {"--q2", "1e300", "[-10000000, 10000000] m"}},
+      {Eval({"--scenario", "/dev/zero"}), {"--scenario", "/dev/zero", "longer than"}},
+      {{"eval", "--u", "-2e7,2", "--q1", "3,4", "--q2", "5,6"}, {"--u", "-2e7", "[-10000000, 10000000] m"}},
       {Eval({"--eps", "-1"}), {"--eps", "'-1'", ">= 0"}},
       {Eval({"--eps", "abc"}), {"--eps", "'abc'", ">= 0"}},
       {Eval({"--eps", "inf"}), {"--eps", "'inf'", "finite"}},
@@ -120,7 +123,16 @@ TEST(CliBadInput, Run) {
       {{{"run", "FILE", "--out", "OUT", "--trials", "0"}, {"--trials", "0", ">= 1"}}, kGoodCampaign},
       {{{"run", "FILE", "--out", "OUT", "--trials", "x"}, {"--trials", "x"}}, kGoodCampaign},
       {{{"run", "FILE", "--out", "OUT", "--seed", "-5"}, {"--seed", "-5", ">= 0"}}, kGoodCampaign},
+      {{{"run", "FILE", "--out", "OUT", "--progress-every", "0"}, {"--progress-every", "0", "> 0"}}, kGoodCampaign},
+      {{{"run", "FILE", "--out", "OUT", "--progress-every", "-3"}, {"--progress-every", "-3", "> 0"}}, kGoodCampaign},
+      {{{"run", "FILE", "--out", "OUT", "--progress-every", "inf"}, {"--progress-every", "inf", "finite"}}, kGoodCampaign},
+      {{{"run", "FILE", "--out", "OUT", "--progress-every", "x"}, {"--progress-every", "x"}}, kGoodCampaign},
+      {{{"run", "FILE", "--out", "OUT", "--shard", "0/2", "--progress-every", "0"}, {"--progress-every", "0"}}, kGoodCampaign},
       {{{"run", "/nonexistent/c.toml", "--out", "OUT"}, {"/nonexistent/c.toml"}}, ""},
+      // Not a campaign file: endless, a directory (issue 6: no hang, no memory blow-up).
+      {{{"run", "/dev/zero", "--out", "OUT"}, {"/dev/zero", "longer than 1048576 bytes"}}, ""},
+      {{{"run", "/dev/zero", "--out", "OUT", "--shard", "0/2"}, {"/dev/zero", "longer than"}}, ""},
+      {{{"run", "/tmp", "--out", "OUT"}, {"/tmp", "is a directory"}}, ""},
       {{{"run", "FILE", "--out", "OUT"}, {"trials", "0", "integer"}}, "trials = 0\n"},
   };
   for (const auto& [c, text] : cases) Check(c, text.empty() ? "" : "c.toml", text);
@@ -130,6 +142,7 @@ TEST(CliBadInput, CalibratePsi) {
   const std::vector<BadCase> cases = {
       {{"calibrate-psi", "--trials", "0", "--json", "OUT"}, {"--trials", "0", ">= 1"}},
       {{"calibrate-psi", "--seed", "-1", "--json", "OUT"}, {"--seed", "-1", ">= 0"}},
+      {{"calibrate-psi", "--progress-every", "0", "--json", "OUT"}, {"--progress-every", "0", "> 0"}},
       {{"calibrate-psi", "--p", "1.5", "--json", "OUT"}, {"p", "1.5"}},
       {{"calibrate-psi", "--p", "abc", "--json", "OUT"}, {"--p", "abc"}},
       {{"calibrate-psi", "--threads", "0", "--json", "OUT"}, {"threads", "0"}},
@@ -162,6 +175,10 @@ TEST(CliBadInput, EveryScenarioFieldRejectsAWrongValue) {
       {"tx_power_dbm = 1e300\n", "tx_power_dbm"}, {"snr_threshold_db = inf\n", "snr_threshold_db"},
       {"num_tx_antennas = 0\n", "num_tx_antennas"}, {"uav1_start_m = [1.0, nan]\n", "uav1_start_m"},
       {"tracker = \"ukf\"\n", "tracker"},         {"bogus_key = 1\n", "bogus_key"},
+      // Finite but beyond the ScenarioLimits ranges (once: infinite distances, a NaN FIM).
+      {"altitude1_m = 1e300\n", "altitude1_m"},   {"reflection_power = 1e300\n", "reflection_power"},
+      {"speed_of_light_mps = 1e-300\n", "speed_of_light_mps"}, {"num_slots = 100000\n", "num_slots"},
+      {"uav1_start_m = [1e300, 0.0]\n", "uav1_start_m"},
   };
   for (const auto& [text, field] : range) {
     Check({Eval({"--scenario", "FILE"}), {"--scenario", field}}, "s.toml", text);

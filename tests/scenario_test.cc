@@ -123,6 +123,98 @@ TEST(ScenarioValid, RejectsEachBadInputNamingTheField) {
   EXPECT_TRUE(edge.IsValid(&why)) << why;
 }
 
+// Every bounded field (ScenarioLimits): both endpoints are accepted, the
+// nearest doubles (integers) beyond them are rejected with one line naming
+// the field and the allowed range.
+TEST(ScenarioValid, EveryBoundedFieldAcceptsItsEndpointsAndRejectsBeyond) {
+  using L = ScenarioLimits;
+  struct RealCase {
+    const char* field;
+    double Scenario::*member;
+    double lo, hi;
+  };
+  const RealCase reals[] = {
+      {"slot_s", &Scenario::slot_s, L::kMinSlot_s, L::kMaxSlot_s},
+      {"altitude1_m", &Scenario::altitude1_m, L::kMinAltitude_m, L::kMaxAltitude_m},
+      {"altitude2_m", &Scenario::altitude2_m, L::kMinAltitude_m, L::kMaxAltitude_m},
+      {"path_loss_exponent", &Scenario::path_loss_exponent, L::kMinPathLossExponent, L::kMaxPathLossExponent},
+      {"los_e1", &Scenario::los_e1, L::kMinLosParameter, L::kMaxLosParameter},
+      {"los_e2", &Scenario::los_e2, L::kMinLosParameter, L::kMaxLosParameter},
+      {"matched_filter_gain", &Scenario::matched_filter_gain, L::kMinMatchedFilterGain, L::kMaxMatchedFilterGain},
+      {"a_tau", &Scenario::a_tau, L::kMinATau, L::kMaxATau},
+      {"reflection_power", &Scenario::reflection_power, L::kMinReflectionPower, L::kMaxReflectionPower},
+      {"speed_of_light_mps", &Scenario::speed_of_light_mps, L::kMinSpeedOfLight_mps, L::kMaxSpeedOfLight_mps},
+      {"process_var_x_m2", &Scenario::process_var_x_m2, 0.0, L::kMaxVariance},
+      {"process_var_y_m2", &Scenario::process_var_y_m2, 0.0, L::kMaxVariance},
+      {"process_var_vx_m2ps2", &Scenario::process_var_vx_m2ps2, 0.0, L::kMaxVariance},
+      {"process_var_vy_m2ps2", &Scenario::process_var_vy_m2ps2, 0.0, L::kMaxVariance},
+      {"target_speed_mps", &Scenario::target_speed_mps, 0.0, L::kMaxSpeed_mps},
+      {"target_heading_deg", &Scenario::target_heading_deg, -360.0, 360.0},
+      {"init_var_pos_m2", &Scenario::init_var_pos_m2, L::kMinVariance, L::kMaxVariance},
+      {"init_var_vel_m2ps2", &Scenario::init_var_vel_m2ps2, L::kMinVariance, L::kMaxVariance},
+      {"iekf_step_tol_m", &Scenario::iekf_step_tol_m, L::kMinStepTol_m, L::kMaxStepTol_m},
+      {"min_separation_m", &Scenario::min_separation_m, 0.0, L::kMaxSeparation_m},
+      {"max_speed_mps", &Scenario::max_speed_mps, L::kMinMaxSpeed_mps, L::kMaxSpeed_mps},
+      {"psi", &Scenario::psi, 0.0, L::kMaxPsi},
+      {"tx_power_dbm", &Scenario::tx_power_dbm, -300.0, 300.0},
+      {"beta0_db", &Scenario::beta0_db, -300.0, 300.0},
+  };
+  Scenario base;
+  base.uav2_start_m = Vec2(2e6, 100.0);  // farther than the largest d_min
+  std::string why;
+  ASSERT_TRUE(base.IsValid(&why)) << why;
+  for (const RealCase& c : reals) {
+    for (const double ok : {c.lo, c.hi}) {
+      Scenario s = base;
+      s.*c.member = ok;
+      EXPECT_TRUE(s.IsValid(&why)) << c.field << " = " << ok << ": " << why;
+    }
+    for (const double bad : {std::nextafter(c.lo, -kInf), std::nextafter(c.hi, kInf)}) {
+      Scenario s = base;
+      s.*c.member = bad;
+      ASSERT_FALSE(s.IsValid(&why)) << c.field << " = " << bad;
+      EXPECT_EQ(why.rfind(std::string(c.field) + " = ", 0), 0u) << why;
+      EXPECT_NE(why.find(", "), std::string::npos) << "names the range: " << why;
+      EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+    }
+  }
+  struct IntCase {
+    const char* field;
+    int Scenario::*member;
+    int lo, hi;
+  };
+  const IntCase ints[] = {
+      {"num_slots", &Scenario::num_slots, 2, L::kMaxSlots},
+      {"num_tx_antennas", &Scenario::num_tx_antennas, 1, L::kMaxAntennas},
+      {"num_rx_antennas", &Scenario::num_rx_antennas, 1, L::kMaxAntennas},
+      {"iekf_iterations", &Scenario::iekf_iterations, 1, L::kMaxIterations},
+      {"sca_max_iterations", &Scenario::sca_max_iterations, 1, L::kMaxIterations},
+  };
+  for (const IntCase& c : ints) {
+    for (const int ok : {c.lo, c.hi}) {
+      Scenario s = base;
+      s.*c.member = ok;
+      EXPECT_TRUE(s.IsValid(&why)) << c.field << " = " << ok << ": " << why;
+    }
+    for (const int bad : {c.lo - 1, c.hi + 1}) {
+      Scenario s = base;
+      s.*c.member = bad;
+      ASSERT_FALSE(s.IsValid(&why)) << c.field << " = " << bad;
+      EXPECT_EQ(why, std::string(c.field) + " = " + std::to_string(bad) + ": must be an integer in [" +
+                         std::to_string(c.lo) + ", " + std::to_string(c.hi) + "]");
+    }
+  }
+  // Positions: |coordinate| <= kMaxCoordinate_m.
+  for (Vec2 Scenario::*member : {&Scenario::target_start_m, &Scenario::uav2_fixed1_m, &Scenario::uav2_fixed2_m}) {
+    Scenario s = base;
+    s.*member = Vec2(-L::kMaxCoordinate_m, L::kMaxCoordinate_m);
+    EXPECT_TRUE(s.IsValid(&why)) << why;
+    s.*member = Vec2(0.0, std::nextafter(L::kMaxCoordinate_m, kInf));
+    EXPECT_FALSE(s.IsValid(&why));
+    EXPECT_NE(why.find("both coordinates must lie in [-10000000, 10000000] m"), std::string::npos) << why;
+  }
+}
+
 TEST(ScenarioEnums, ToStringFromStringRoundTrip) {
   for (LosAngle v : {LosAngle::kElevation, LosAngle::kLetter}) {
     LosAngle back = v == LosAngle::kElevation ? LosAngle::kLetter : LosAngle::kElevation;
