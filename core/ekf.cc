@@ -1,6 +1,11 @@
 #include "core/ekf.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 namespace bisac {
@@ -12,12 +17,51 @@ Ekf::Ekf(const Scenario& s)
       iekf_iterations_(s.tracker == Tracker::kIekf ? s.iekf_iterations : 1),
       iekf_step_tol_m_(s.iekf_step_tol_m) {}
 
+namespace {
+
+// The innovation covariance S = E M E^T + R of a slot whose two delay
+// gradients are (nearly) parallel -- UAVs and target on one line -- is a
+// rank-one matrix plus R; when R is below rounding level of that (huge SNRs
+// at the edges of the allowed range), S^-1 amplifies rounding noise into a
+// non-finite gain. S's eigenvalues are therefore floored at kCovarianceFloor
+// * lambda_max(S) whenever it is that ill-conditioned (chosen; issue 6). A
+// well-conditioned S -- every slot of the default scenario -- is untouched.
+bool FloorInnovationCovariance(Eigen::Matrix2d* s) {
+  const double a = (*s)(0, 0), c = (*s)(1, 1), b = 0.5 * ((*s)(0, 1) + (*s)(1, 0));
+  const double mid = 0.5 * (a + c), rad = std::hypot(0.5 * (a - c), b);
+  const double lambda_max = mid + rad, lambda_min = mid - rad;
+  if (!std::isfinite(lambda_max) || lambda_min >= kCovarianceFloor * lambda_max) return false;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(Eigen::Matrix2d{{a, b}, {b, c}});
+  double floor = kCovarianceFloor * std::max(eig.eigenvalues().maxCoeff(), 0.0);
+  if (!(floor > 0.0)) floor = std::numeric_limits<double>::min();
+  const Eigen::Vector2d lambda = eig.eigenvalues().cwiseMax(floor);
+  *s = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+  *s = 0.5 * (*s + s->transpose()).eval();
+  return true;
+}
+
+}  // namespace
+
+bool RepairCovariance(Cov4* m) {
+  if (m->allFinite() && Eigen::LLT<Cov4>(*m).info() == Eigen::Success) return false;
+  if (!m->allFinite()) return false;  // nothing to repair from; the caller's checks see it
+  const Eigen::SelfAdjointEigenSolver<Cov4> eig(*m);
+  Eigen::Vector4d lambda = eig.eigenvalues();
+  double floor = kCovarianceFloor * std::max(lambda.maxCoeff(), 0.0);
+  if (!(floor > 0.0)) floor = std::numeric_limits<double>::min();
+  lambda = lambda.cwiseMax(floor);
+  *m = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+  *m = 0.5 * (*m + m->transpose()).eval();
+  return true;
+}
+
 Belief Ekf::Predict(const Belief& posterior) const {
   const Cov4& g = motion_.G();
   Belief b;
   b.mean = g * posterior.mean;                                  // eq. 11
   b.cov = g * posterior.cov * g.transpose() + motion_.Q();      // eq. 12
   b.cov = 0.5 * (b.cov + b.cov.transpose()).eval();
+  RepairCovariance(&b.cov);
   return b;
 }
 
@@ -37,7 +81,8 @@ Belief Ekf::Update(const Belief& prediction, const Meas& y_m, const UavPair& q,
   Eigen::Matrix2d s0 = Eigen::Matrix2d::Zero();
   for (int i = 0; i < iekf_iterations_; ++i) {
     const Meas y_hat = measurement_.Ranges_m(x_i, q, &e);  // eq. 10 (x c)
-    const Eigen::Matrix2d s = e * m_pred * e.transpose() + r;
+    Eigen::Matrix2d s = e * m_pred * e.transpose() + r;
+    FloorInnovationCovariance(&s);
     k = m_pred * e.transpose() * s.inverse();                // eq. 13
     // Gauss-Newton iterate; for i = 0 (x_i = x_pred) this is eq. 14.
     const Meas innovation = y_m - y_hat - e * (x_pred - x_i);
@@ -58,7 +103,9 @@ Belief Ekf::Update(const Belief& prediction, const Meas& y_m, const UavPair& q,
   b.mean = x_i;
   b.cov = i_ke * m_pred * i_ke.transpose() + k * r * k.transpose();
   b.cov = 0.5 * (b.cov + b.cov.transpose()).eval();
+  const bool repaired = RepairCovariance(&b.cov);
   if (summary != nullptr) {
+    summary->covariance_repaired = repaired;
     summary->iterations = iterations;
     summary->last_step_m = step;
     summary->innovation_m = innovation0;
@@ -69,7 +116,11 @@ Belief Ekf::Update(const Belief& prediction, const Meas& y_m, const UavPair& q,
 
 double Nees(const State& truth, const Belief& belief) {
   const State err = truth - belief.mean;
-  return err.dot(belief.cov.ldlt().solve(err));
+  // |L^-1 e|^2 with M = L L^T: non-negative by construction (an LDLT solve of
+  // a matrix with condition near 1/eps can come out negative).
+  const Eigen::LLT<Cov4> llt(belief.cov);
+  if (llt.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
+  return llt.matrixL().solve(err).squaredNorm();
 }
 
 }  // namespace bisac

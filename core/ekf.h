@@ -25,7 +25,19 @@ struct EkfUpdateSummary {
   double last_step_m = 0.0;    // IEKF: norm of the last iterate change
   Meas innovation_m = Meas::Zero();   // y - e(x_pred) [m]
   Eigen::Matrix2d innovation_cov_m2 = Eigen::Matrix2d::Zero();  // E M E^T + R
+  bool covariance_repaired = false;  // M[n] was not numerically PD (see RepairCovariance)
 };
+
+// Numerical covariance repair (chosen; issue 6). The Joseph form keeps M
+// positive definite in exact arithmetic, but at the edges of the allowed
+// scenario range (delay variances of 1e-30 m^2 against prior variances of
+// 1e8 m^2: condition numbers beyond 1/eps) rounding can leave it indefinite,
+// and the NEES negative. When a Cholesky factorization of the symmetric *m
+// fails, its eigenvalues are floored at kCovarianceFloor * max(lambda_max, 0)
+// (DBL_MIN if that is 0) and true is returned; otherwise *m is untouched and
+// false is returned, so ordinary scenarios are not changed by a bit.
+inline constexpr double kCovarianceFloor = 1e-12;
+bool RepairCovariance(Cov4* m);
 
 class Ekf {
  public:
@@ -54,7 +66,9 @@ class Ekf {
   double iekf_step_tol_m_;
 };
 
-// Normalized estimation error squared (x - x_hat)^T M^-1 (x - x_hat).
+// Normalized estimation error squared (x - x_hat)^T M^-1 (x - x_hat), by a
+// Cholesky factor of M; NaN if M is not numerically positive definite (the
+// filter's RepairCovariance keeps its own covariances so).
 double Nees(const State& truth, const Belief& belief);
 
 }  // namespace bisac

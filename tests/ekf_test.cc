@@ -369,6 +369,42 @@ TEST(EkfCovariance, StaysSymmetricPositiveDefiniteOver30Slots) {
   }
 }
 
+// RepairCovariance: a positive definite M is left alone to the bit; an
+// indefinite one (over random rotations and scales) comes back symmetric,
+// Cholesky-factorizable, with its large eigenvalues kept and the rest floored.
+TEST(EkfCovariance, RepairLeavesPdAloneAndFloorsIndefiniteEigenvalues) {
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Matrix4d a;
+    for (int i = 0; i < 16; ++i) a(i / 4, i % 4) = unit(rng);
+    const Eigen::Matrix4d v = Eigen::HouseholderQR<Eigen::Matrix4d>(a).householderQ();
+    const double scale = std::pow(10.0, 8.0 * unit(rng));
+    // PD: eigenvalues scale * {1, 0.5, 1e-3, 1e-6}.
+    Cov4 pd = v * Eigen::Vector4d(1.0, 0.5, 1e-3, 1e-6).asDiagonal() * v.transpose() * scale;
+    pd = 0.5 * (pd + pd.transpose()).eval();
+    const Cov4 before = pd;
+    EXPECT_FALSE(RepairCovariance(&pd));
+    EXPECT_TRUE((pd.array() == before.array()).all()) << "a PD matrix is not touched";
+    // Indefinite: eigenvalues scale * {1, 1e-2, -1e-9, -1}.
+    Cov4 bad = v * Eigen::Vector4d(1.0, 1e-2, -1e-9, -1.0).asDiagonal() * v.transpose() * scale;
+    bad = 0.5 * (bad + bad.transpose()).eval();
+    ASSERT_TRUE(RepairCovariance(&bad));
+    EXPECT_TRUE(bad.isApprox(bad.transpose(), 0.0) || (bad - bad.transpose()).norm() == 0.0);
+    EXPECT_EQ(Eigen::LLT<Cov4>(bad).info(), Eigen::Success);
+    const Eigen::Vector4d lambda = Eigen::SelfAdjointEigenSolver<Cov4>(bad).eigenvalues();  // ascending
+    EXPECT_NEAR(lambda[3] / scale, 1.0, 1e-9);
+    EXPECT_NEAR(lambda[2] / scale, 1e-2, 1e-9);
+    EXPECT_NEAR(lambda[0] / scale, kCovarianceFloor, 1e-3 * kCovarianceFloor);
+    EXPECT_NEAR(lambda[1] / scale, kCovarianceFloor, 1e-3 * kCovarianceFloor);
+  }
+  // All non-positive: floored at DBL_MIN, still factorizable.
+  Cov4 neg = -Cov4::Identity();
+  ASSERT_TRUE(RepairCovariance(&neg));
+  EXPECT_EQ(Eigen::LLT<Cov4>(neg).info(), Eigen::Success);
+  EXPECT_GT(neg.diagonal().minCoeff(), 0.0);
+}
+
 TEST(EkfConsistency, AneesIsFourAtTheDefaultReflectionPower) {
   // For a consistent filter NEES ~ chi^2 with 4 degrees of freedom (four
   // states), mean 4. Band 4 +/- 0.25 (the issue's). The Monte Carlo standard

@@ -12,8 +12,16 @@
 //   * on a subset, ScaOptimizer::Solve returns finite positions that meet
 //     every original constraint, or flags the slot (feasible = false with the
 //     unmet constraint named).
+// Every bounded scenario field (ScenarioLimits) is also drawn over its whole
+// allowed range, endpoints included, and a second property runs whole short
+// episodes of every scheme over such scenarios: the EKF states, covariances,
+// UAV positions, CRBs, SNRs and NEES stay finite (CRB +inf and SNR -inf dB
+// documented).
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <cstdint>
+#include <cstdlib>
 #include <random>
 #include <string>
 
@@ -21,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/channel.h"
+#include "core/episode.h"
 #include "core/crb.h"
 #include "core/measurement.h"
 #include "core/robust_snr.h"
@@ -28,11 +37,19 @@
 #include "core/scenario.h"
 #include "core/slot_problem.h"
 #include "montecarlo/eval_command.h"
+#include "montecarlo/scenario_file.h"
 
 namespace bisac {
 namespace {
 
 constexpr int kCases = 100000;
+
+// The generators' seeds; BISAC_ROBUSTNESS_SEED=K replaces them with K and
+// K + 1 to stamp the properties over other draws (the default is fixed).
+std::uint64_t Seed(std::uint64_t fallback, std::uint64_t offset) {
+  const char* env = std::getenv("BISAC_ROBUSTNESS_SEED");
+  return env != nullptr ? std::strtoull(env, nullptr, 10) + offset : fallback;
+}
 constexpr int kScaEvery = 20;  // 5 000 SCA solves
 
 bool NotNan(double v) { return !std::isnan(v); }
@@ -76,6 +93,67 @@ class Generator {
   // A magnitude spread over many decades: 10^U(lo, hi).
   double LogUniform(double lo_exp, double hi_exp) { return std::pow(10.0, Uniform(lo_exp, hi_exp)); }
   Vec2 Point(double scale) { return Vec2(Uniform(-scale, scale), Uniform(-scale, scale)); }
+  // A value of [lo, hi] (lo > 0 when `log`): an endpoint a quarter of the
+  // time each, else uniform (log-uniform) inside.
+  double InRange(double lo, double hi, bool log) {
+    switch (Pick(4)) {
+      case 0: return lo;
+      case 1: return hi;
+      default: return log ? std::pow(10.0, Uniform(std::log10(lo), std::log10(hi))) : Uniform(lo, hi);
+    }
+  }
+  // Each bounded field, with probability 1/`every`, over its whole range.
+  void DrawBoundedFields(Scenario* s, int every) {
+    using L = ScenarioLimits;
+    auto maybe = [&](double* field, double lo, double hi, bool log) {
+      if (Pick(every) == 0) *field = InRange(lo, hi, log);
+    };
+    maybe(&s->slot_s, L::kMinSlot_s, L::kMaxSlot_s, true);
+    maybe(&s->altitude1_m, L::kMinAltitude_m, L::kMaxAltitude_m, true);
+    maybe(&s->altitude2_m, L::kMinAltitude_m, L::kMaxAltitude_m, true);
+    if (Pick(every) == 0) s->num_tx_antennas = Pick(2) ? L::kMaxAntennas : 1 + Pick(64);
+    if (Pick(every) == 0) s->num_rx_antennas = Pick(2) ? L::kMaxAntennas : 1 + Pick(64);
+    maybe(&s->beta0_db, -300.0, 300.0, false);
+    maybe(&s->path_loss_exponent, L::kMinPathLossExponent, L::kMaxPathLossExponent, false);
+    maybe(&s->nlos_factor, 0.0, 1.0, false);
+    maybe(&s->los_e1, L::kMinLosParameter, L::kMaxLosParameter, true);
+    maybe(&s->los_e2, L::kMinLosParameter, L::kMaxLosParameter, true);
+    maybe(&s->matched_filter_gain, L::kMinMatchedFilterGain, L::kMaxMatchedFilterGain, true);
+    maybe(&s->a_tau, L::kMinATau, L::kMaxATau, true);
+    maybe(&s->reflection_power, L::kMinReflectionPower, L::kMaxReflectionPower, true);
+    maybe(&s->speed_of_light_mps, L::kMinSpeedOfLight_mps, L::kMaxSpeedOfLight_mps, true);
+    maybe(&s->max_speed_mps, L::kMinMaxSpeed_mps, L::kMaxSpeed_mps, true);
+    maybe(&s->min_separation_m, 1e-6, L::kMaxSeparation_m, true);
+    maybe(&s->psi, 1e-30, L::kMaxPsi, true);
+  }
+  // Episode-only fields too (motion, EKF start, IEKF, SCA caps).
+  void DrawEpisodeFields(Scenario* s, int every) {
+    using L = ScenarioLimits;
+    auto maybe = [&](double* field, double lo, double hi, bool log) {
+      if (Pick(every) == 0) *field = InRange(lo, hi, log);
+    };
+    maybe(&s->process_var_x_m2, 1e-12, L::kMaxVariance, true);
+    maybe(&s->process_var_y_m2, 1e-12, L::kMaxVariance, true);
+    maybe(&s->process_var_vx_m2ps2, 1e-12, L::kMaxVariance, true);
+    maybe(&s->process_var_vy_m2ps2, 1e-12, L::kMaxVariance, true);
+    if (Pick(every) == 0) s->process_var_x_m2 = s->process_var_y_m2 = 0.0;  // no position noise
+    maybe(&s->target_speed_mps, 1e-6, L::kMaxSpeed_mps, true);
+    maybe(&s->target_heading_deg, -360.0, 360.0, false);
+    maybe(&s->init_var_pos_m2, L::kMinVariance, L::kMaxVariance, true);
+    maybe(&s->init_var_vel_m2ps2, L::kMinVariance, L::kMaxVariance, true);
+    maybe(&s->iekf_step_tol_m, L::kMinStepTol_m, L::kMaxStepTol_m, true);
+    if (Pick(every) == 0) s->iekf_iterations = Pick(2) ? 1 : 50;
+    if (Pick(every) == 0) s->sca_max_iterations = Pick(2) ? 1 : 200;
+    if (Pick(every) == 0) s->tracker = Tracker::kIekf;
+    if (Pick(every) == 0) s->channel_error_bound = ChannelErrorBound::kPerSlot;
+    if (Pick(every) == 0) s->sca_surrogate = ScaSurrogate::kLetter;
+    if (Pick(every) == 0) s->target_start_m = Point(ScenarioLimits::kMaxCoordinate_m);
+  }
+  // Clamps both coordinates to the allowed position range.
+  static Vec2 Clamp(const Vec2& v) {
+    const double m = ScenarioLimits::kMaxCoordinate_m;
+    return Vec2(std::clamp(v.x(), -m, m), std::clamp(v.y(), -m, m));
+  }
   Vec2 Direction() {
     const double a = Uniform(0.0, 2.0 * M_PI);
     return Vec2(std::cos(a), std::sin(a));
@@ -92,11 +170,7 @@ class Generator {
     }
     if (Pick(4) == 0) s.comm_noise_dbm = Uniform(-300.0, 300.0);
     if (Pick(4) == 0) s.radar_noise_dbm = Uniform(-300.0, 300.0);
-    if (Pick(8) == 0) s.reflection_power = LogUniform(-30.0, 10.0);
-    if (Pick(8) == 0) s.altitude1_m = LogUniform(-3.0, 4.0);
-    if (Pick(8) == 0) s.altitude2_m = LogUniform(-3.0, 4.0);
-    if (Pick(8) == 0) s.path_loss_exponent = Uniform(0.5, 6.0);
-    if (Pick(16) == 0) s.num_tx_antennas = 1 + Pick(64);
+    DrawBoundedFields(&s, 8);
     if (Pick(32) == 0) s.los_angle = LosAngle::kLetter;  // the grid scan: slower
     // gamma_c: off, the paper's, or far beyond reach.
     switch (Pick(5)) {
@@ -106,7 +180,7 @@ class Generator {
       default: s.snr_threshold_db = Uniform(0.0, 45.0); break;
     }
     // Geometry.
-    const double scale = Pick(8) == 0 ? LogUniform(-9.0, 7.0) : 300.0;
+    const double scale = Pick(8) == 0 ? LogUniform(-9.0, 7.0) : 300.0;  // up to the 1e7 m limit
     c.u = Point(scale);
     switch (i % 7) {
       case 0:  // generic
@@ -142,9 +216,13 @@ class Generator {
         c.q2 = c.u + LogUniform(4.0, 9.0) * Direction();
         break;
     }
+    // Inside the allowed position range (eval rejects the rest).
+    c.u = Clamp(c.u);
+    c.q1 = Clamp(c.q1);
+    c.q2 = Clamp(c.q2);
     // Keep the start positions valid for this scenario (IsValid checks them).
     s.uav1_start_m = c.q1;
-    s.uav2_start_m = c.q1 + Vec2(s.min_separation_m + 1.0, 0.0);
+    s.uav2_start_m = c.q1 + Vec2((c.q1.x() > 0.0 ? -1.0 : 1.0) * (s.min_separation_m + 1.0), 0.0);
     // eps: zero, the paper's size, or larger than |h_hat|.
     const ChannelModel channel(s);
     const double h = std::sqrt(channel.Gain(SlantRange(c.q1, c.u, s.altitude1_m)));
@@ -171,7 +249,7 @@ class Generator {
 };
 
 TEST(RobustnessTest, NoNanNoUndocumentedInfinityNoCrash) {
-  Generator gen(20260613);
+  Generator gen(Seed(20260613, 0));
   int failures = 0, singular = 0, sca_runs = 0, sca_flagged = 0, invalid = 0;
   for (int i = 0; i < kCases && failures < 20; ++i) {
     Case c = gen.Next(i);
@@ -183,7 +261,7 @@ TEST(RobustnessTest, NoNanNoUndocumentedInfinityNoCrash) {
     }
     auto fail = [&](const std::string& what) {
       ++failures;
-      ADD_FAILURE() << what << "\n  " << c.text;
+      ADD_FAILURE() << what << "\n  " << c.text << "\n  scenario " << ScenarioToJson(c.s).dump();
     };
     const Scenario& s = c.s;
     const CrbModel crb_model(s);
@@ -281,6 +359,74 @@ TEST(RobustnessTest, NoNanNoUndocumentedInfinityNoCrash) {
             << " flagged infeasible)\n";
   EXPECT_EQ(failures, 0);
   EXPECT_LT(invalid, kCases / 100);
+}
+
+// Whole short episodes of every scheme over scenarios whose bounded fields
+// (model and episode ones) range over their whole allowed intervals.
+TEST(RobustnessTest, EpisodesOverTheWholeAllowedRangeStayFinite) {
+  constexpr int kEpisodes = 3000;
+  Generator gen(Seed(20261213, 1));
+  int failures = 0, invalid = 0, slots = 0, unbounded = 0, infeasible = 0;
+  const SchemeConfig schemes[] = {{Scheme::kStatic, FixedPlacement::kF1},
+                                  {Scheme::kSemiDynamic, FixedPlacement::kF1},
+                                  {Scheme::kSemiDynamic, FixedPlacement::kF2},
+                                  {Scheme::kManeuverable, FixedPlacement::kF1},
+                                  {Scheme::kNonRobust, FixedPlacement::kF1}};
+  for (int i = 0; i < kEpisodes && failures < 20; ++i) {
+    Scenario s;
+    s.num_slots = 2 + gen.Pick(4);
+    switch (gen.Pick(4)) {
+      case 0: s.tx_power_dbm = gen.Uniform(-300.0, 300.0); break;
+      case 1: s.snr_threshold_db.reset(); break;
+      case 2: s.snr_threshold_db = gen.Uniform(-300.0, 300.0); break;
+      default: break;
+    }
+    gen.DrawBoundedFields(&s, 4);
+    gen.DrawEpisodeFields(&s, 4);
+    if (gen.Pick(4) == 0) s.uav1_start_m = gen.Point(ScenarioLimits::kMaxCoordinate_m);
+    if (gen.Pick(4) == 0) s.uav1_start_m = s.target_start_m;  // directly above the target
+    s.uav2_start_m = s.uav1_start_m + Vec2((s.uav1_start_m.x() > 0.0 ? -1.0 : 1.0) * (s.min_separation_m + 1.0), 0.0);
+    std::string why;
+    if (!s.IsValid(&why)) {
+      ++invalid;
+      EXPECT_FALSE(why.empty());
+      continue;
+    }
+    const SchemeConfig& scheme = schemes[i % 5];
+    const std::vector<SlotRecord> records = Episode(s, scheme).Run(/*seed=*/7, /*trial=*/static_cast<std::uint64_t>(i));
+    auto fail = [&](int slot, const std::string& what) {
+      ++failures;
+      ADD_FAILURE() << "episode " << i << " (" << scheme.Label() << "), slot " << slot << ": " << what
+                    << "\n  scenario " << ScenarioToJson(s).dump();
+    };
+    if (records.size() != static_cast<std::size_t>(s.num_slots)) fail(0, "wrong number of slots");
+    for (const SlotRecord& r : records) {
+      ++slots;
+      if (!r.x_true.allFinite() || !r.x_pred.allFinite() || !r.x_hat.allFinite()) {
+        fail(r.slot, "a state is not finite");
+      } else if (!r.m_pred.allFinite() || !r.m_post.allFinite()) {
+        fail(r.slot, "a covariance is not finite");
+      } else if (!r.q.q1.allFinite() || !r.q.q2.allFinite()) {
+        fail(r.slot, "a UAV position is not finite");
+      } else if (!FiniteOrPlusInf(r.crb_pred_m2) || !FiniteOrPlusInf(r.crb_true_m2) || r.crb_pred_m2 < 0.0 ||
+                 r.crb_true_m2 < 0.0) {
+        fail(r.slot, "CRB neither finite >= 0 nor +inf");
+      } else if (std::isnan(r.snr_db) || std::isnan(r.snr_worst_db) || r.snr_db == INFINITY ||
+                 r.snr_worst_db == INFINITY) {
+        fail(r.slot, "SNR NaN or +inf");
+      } else if (!std::isfinite(r.eps) || r.eps < 0.0 || !std::isfinite(r.dh_norm) || !std::isfinite(r.h_hat_norm)) {
+        fail(r.slot, "channel-error numbers not finite");
+      } else if (r.slot >= 2 && !(std::isfinite(r.nees) && r.nees >= 0.0)) {
+        fail(r.slot, "NEES not finite >= 0: " + std::to_string(r.nees));
+      }
+      if (std::isinf(r.crb_true_m2)) ++unbounded;
+      if (!r.feasible) ++infeasible;
+    }
+  }
+  std::cout << "  " << kEpisodes << " episodes: " << invalid << " invalid scenarios, " << slots << " slots ("
+            << unbounded << " with CRB = +inf, " << infeasible << " flagged infeasible)\n";
+  EXPECT_EQ(failures, 0);
+  EXPECT_LT(invalid, kEpisodes / 20);
 }
 
 }  // namespace
