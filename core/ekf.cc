@@ -19,6 +19,19 @@ Ekf::Ekf(const Scenario& s)
 
 namespace {
 
+// Floors the eigenvalues of the symmetric *m at kCovarianceFloor * max(lambda_max, 0)
+// (DBL_MIN if that is 0) and rebuilds it symmetric.
+template <int N>
+void FloorEigenvalues(Eigen::Matrix<double, N, N>* m) {
+  using Matrix = Eigen::Matrix<double, N, N>;
+  const Eigen::SelfAdjointEigenSolver<Matrix> eig(*m);
+  double floor = kCovarianceFloor * std::max(eig.eigenvalues().maxCoeff(), 0.0);
+  if (!(floor > 0.0)) floor = std::numeric_limits<double>::min();
+  const Eigen::Matrix<double, N, 1> lambda = eig.eigenvalues().cwiseMax(floor);
+  *m = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+  *m = 0.5 * (*m + m->transpose()).eval();
+}
+
 // The innovation covariance S = E M E^T + R of a slot whose two delay
 // gradients are (nearly) parallel -- UAVs and target on one line -- is a
 // rank-one matrix plus R; when R is below rounding level of that (huge SNRs
@@ -29,29 +42,19 @@ namespace {
 bool FloorInnovationCovariance(Eigen::Matrix2d* s) {
   const double a = (*s)(0, 0), c = (*s)(1, 1), b = 0.5 * ((*s)(0, 1) + (*s)(1, 0));
   const double mid = 0.5 * (a + c), rad = std::hypot(0.5 * (a - c), b);
-  const double lambda_max = mid + rad, lambda_min = mid - rad;
+  const double lambda_max = mid + rad, lambda_min = mid - rad;  // closed form, 2 x 2
   if (!std::isfinite(lambda_max) || lambda_min >= kCovarianceFloor * lambda_max) return false;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(Eigen::Matrix2d{{a, b}, {b, c}});
-  double floor = kCovarianceFloor * std::max(eig.eigenvalues().maxCoeff(), 0.0);
-  if (!(floor > 0.0)) floor = std::numeric_limits<double>::min();
-  const Eigen::Vector2d lambda = eig.eigenvalues().cwiseMax(floor);
-  *s = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
-  *s = 0.5 * (*s + s->transpose()).eval();
+  *s = Eigen::Matrix2d{{a, b}, {b, c}};
+  FloorEigenvalues(s);
   return true;
 }
 
 }  // namespace
 
 bool RepairCovariance(Cov4* m) {
-  if (m->allFinite() && Eigen::LLT<Cov4>(*m).info() == Eigen::Success) return false;
-  if (!m->allFinite()) return false;  // nothing to repair from; the caller's checks see it
-  const Eigen::SelfAdjointEigenSolver<Cov4> eig(*m);
-  Eigen::Vector4d lambda = eig.eigenvalues();
-  double floor = kCovarianceFloor * std::max(lambda.maxCoeff(), 0.0);
-  if (!(floor > 0.0)) floor = std::numeric_limits<double>::min();
-  lambda = lambda.cwiseMax(floor);
-  *m = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
-  *m = 0.5 * (*m + m->transpose()).eval();
+  // Non-finite: nothing to repair from; the caller's checks see it.
+  if (!m->allFinite() || Eigen::LLT<Cov4>(*m).info() == Eigen::Success) return false;
+  FloorEigenvalues(m);
   return true;
 }
 
