@@ -35,7 +35,10 @@ bool FromString(std::string_view text, FixedPlacement* f) {
 
 std::string SchemeConfig::Label() const {
   std::string label(ToString(scheme));
-  if (scheme == Scheme::kSemiDynamic) label += "_" + std::string(ToString(fixed));
+  if (scheme == Scheme::kSemiDynamic) {
+    label += '_';  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "_" + string&&
+    label += ToString(fixed);
+  }
   return label;
 }
 

@@ -39,7 +39,12 @@ bool IsValid(const SlotProblem& p, std::string* why) {
     return false;
   };
   auto vec = [](const Vec2& v) {
-    return "(" + Fmt(v.x()) + ", " + Fmt(v.y()) + ")";
+    std::string out = "(";  // appended piecewise: GCC 12 -Wrestrict false positive
+    out += Fmt(v.x());
+    out += ", ";
+    out += Fmt(v.y());
+    out += ')';
+    return out;
   };
   if (!FiniteVec(p.u_hat)) return fail("u_hat", vec(p.u_hat), "must be finite [m]");
   if (!FiniteVec(p.previous.q1)) {
