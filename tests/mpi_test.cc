@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bisac_process.h"
+#include "cluster_campaigns.h"
 
 namespace bisac {
 namespace {
@@ -23,28 +24,8 @@ using bisac::testing::RunBisac;
 using bisac::testing::ScratchDir;
 using bisac::testing::WriteText;
 
-// 300 trials: five blocks (the last short), two points, every scheme.
-const char* kCampaign = R"(name = "mpi"
-trials = 300
-seed = 5
-psi = 3.5e-7
-schemes = ["static", "semi_dynamic_f1", "semi_dynamic_f2", "maneuverable", "non_robust"]
-[scenario]
-num_slots = 6
-[sweep]
-snr_threshold_db = ["off", 35]
-)";
-
-const char* kCalibrated = R"(name = "mpi_cal"
-trials = 150
-seed = 9
-psi = "calibrate"
-calibration_trials = 30
-schemes = ["static", "maneuverable", "non_robust"]
-per_trial = true
-[scenario]
-num_slots = 5
-)";
+const char* const kCampaign = bisac::testing::kClusterCampaign;
+const char* const kCalibrated = bisac::testing::kClusterCalibrated;
 
 // mpirun -n K (oversubscribed; as root it needs --allow-run-as-root).
 int MpiRun(int ranks, const std::vector<std::string>& args, const std::string& scratch,

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bisac_process.h"
+#include "cluster_campaigns.h"
 #include "montecarlo/byte_codec.h"
 #include "montecarlo/statistics.h"
 #include "montecarlo/summary_writer.h"
@@ -30,30 +31,8 @@ using bisac::testing::ScratchDir;
 using bisac::testing::Split;
 using bisac::testing::WriteText;
 
-// 300 trials: four full blocks of 64 and a short one (44), two points, every
-// scheme; short episodes keep it fast.
-const char* kCampaign = R"(name = "sharded"
-trials = 300
-seed = 5
-psi = 3.5e-7
-schemes = ["static", "semi_dynamic_f1", "semi_dynamic_f2", "maneuverable", "non_robust"]
-[scenario]
-num_slots = 6
-[sweep]
-snr_threshold_db = ["off", 35]
-)";
-
-// psi = "calibrate" and per-trial rows: every shard calibrates the same psi.
-const char* kCalibrated = R"(name = "calibrated"
-trials = 150
-seed = 9
-psi = "calibrate"
-calibration_trials = 30
-schemes = ["static", "maneuverable", "non_robust"]
-per_trial = true
-[scenario]
-num_slots = 5
-)";
+const char* const kCampaign = bisac::testing::kClusterCampaign;
+const char* const kCalibrated = bisac::testing::kClusterCalibrated;
 
 std::string ShardPath(const std::string& dir, int i, int n) {
   return dir + "/" + ShardFileName(ShardSpec{static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(n)});
