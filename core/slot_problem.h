@@ -34,6 +34,11 @@ struct SlotProblem {
   std::optional<double> snr_threshold_db;  // gamma_c [dB]; nullopt: off
   double max_step_m = 10.0;      // Vmax dT [m]
   double min_separation_m = 40.0;  // d_min [m]
+  // Prior information A = (M[n|n-1]_pos)^-1 of the objective
+  // trace((A + P(u_hat; q))^-1) (SPEC section 5, "Objective", `pcrb`)
+  // [1/m^2]. Zero (the default) is the letter's CRB, eq. 24. Symmetric
+  // positive semi-definite.
+  Mat2 prior_information = Mat2::Zero();
 };
 
 // Which original constraint a point violates most.
