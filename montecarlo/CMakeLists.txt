@@ -4,6 +4,7 @@ add_library(bisac_montecarlo STATIC
   atomic_file.cc
   build_info.cc
   campaign.cc
+  checkpoint.cc
   cluster_command.cc
   episode_command.cc
   eval_command.cc

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 namespace bisac {
 
@@ -50,6 +51,30 @@ std::string TemporaryName(const std::string& path) {
 
 }  // namespace
 
+bool SyncParentDirectory(const std::string& path, std::string* why) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0 || ::fsync(fd) != 0) {
+    const int err = errno;
+    if (fd >= 0) ::close(fd);
+    if (why != nullptr) *why = "cannot sync the folder " + dir + ": " + std::strerror(err);
+    return false;
+  }
+  ::close(fd);
+  return true;
+}
+
+void RemoveStaleTemporaries(const std::string& path) {
+  const std::filesystem::path p(path);
+  const std::string prefix = p.filename().string() + ".tmp.";
+  const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : ".";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (entry.path().filename().string().rfind(prefix, 0) == 0) std::filesystem::remove(entry.path(), ec);
+  }
+}
+
 bool WriteFileAtomically(const std::string& path, std::string_view content,
                          std::string* why) {
   const std::string tmp = TemporaryName(path);
@@ -62,7 +87,7 @@ bool WriteFileAtomically(const std::string& path, std::string_view content,
     ::unlink(tmp.c_str());
     return false;
   }
-  return true;
+  return SyncParentDirectory(path, why);
 }
 
 bool WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& files,
@@ -89,7 +114,7 @@ bool WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>
       return false;
     }
   }
-  return true;
+  return files.empty() || SyncParentDirectory(files.back().first, why);
 }
 
 }  // namespace bisac

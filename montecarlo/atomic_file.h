@@ -1,5 +1,7 @@
 // Files that are either complete or absent: written to a temporary name beside
-// the target, flushed, then renamed over it (rename is atomic on POSIX).
+// the target, flushed (fsync), then renamed over it (rename is atomic on
+// POSIX), and the folder synced so that the rename itself survives a power
+// loss (issue 15).
 #ifndef BISAC_MONTECARLO_ATOMIC_FILE_H_
 #define BISAC_MONTECARLO_ATOMIC_FILE_H_
 
@@ -15,6 +17,14 @@ namespace bisac {
 // false and sets *why to one line naming the file and the system error.
 bool WriteFileAtomically(const std::string& path, std::string_view content,
                          std::string* why);
+
+// fsyncs the folder holding `path` (after a rename into it). False with *why
+// naming the folder and the system error.
+bool SyncParentDirectory(const std::string& path, std::string* why);
+
+// Removes the temporary files PATH.tmp.* that a writer killed before its
+// rename left beside `path` (SIGKILL cannot be caught).
+void RemoveStaleTemporaries(const std::string& path);
 
 // A set of files, all or nothing (issue 6): every file is first written and
 // flushed under a temporary name; only when all of them are on disk are they

@@ -20,6 +20,7 @@
 #include "core/episode.h"
 #include "montecarlo/atomic_file.h"
 #include "montecarlo/campaign.h"
+#include "montecarlo/checkpoint.h"
 #include "montecarlo/cluster_command.h"
 #include "montecarlo/episode_command.h"
 #include "montecarlo/eval_command.h"
@@ -181,6 +182,14 @@ int main(int argc, char** argv) {
   bool run_mpi = false;
   run->add_option("--shard", run_shard, "I/N: run only blocks b with b mod N == I; write DIR/shard-I-of-N.bisacshard (see `bisac merge`)");
   run->add_flag("--mpi", run_mpi, "spread the blocks over the MPI ranks (under mpirun; needs a BISAC_WITH_MPI build)");
+  // Checkpoints and --resume (issue 15; montecarlo/checkpoint.h, docs/checkpoints.md).
+  double run_checkpoint_s = 30.0;
+  bool run_resume = false;
+  run->add_option("--checkpoint-every", run_checkpoint_s,
+                  "S: keep the finished trials in DIR/checkpoint.bisackpt every S seconds and when "
+                  "interrupted (default 30; fractions allowed; 0: no checkpoint)");
+  run->add_flag("--resume", run_resume, "continue from DIR's checkpoint (refused when it is of another run); "
+                                        "without one, start clean");
 
   // --- merge ---
   std::vector<std::string> merge_inputs;
@@ -284,6 +293,14 @@ int main(int argc, char** argv) {
     if (!campaign.IsValid(&why)) return Usage("run", why);
     if (!ProgressEveryIsValid(run_progress_s, &why)) return Usage("run", why);
     const std::string dir = out_dir.empty() ? campaign.output_dir : out_dir;
+    if (!(std::isfinite(run_checkpoint_s) && run_checkpoint_s >= 0.0)) {
+      return Usage("run", fmt::format("--checkpoint-every = {}: must be a finite number of seconds >= 0 "
+                                      "(0: no checkpoint)", run_checkpoint_s));
+    }
+    if (run_mpi && run_resume) {
+      return Usage("run", "--resume: an --mpi run keeps no checkpoint; for a cluster run that survives "
+                          "being killed use --shard I/N (with --resume) and `bisac merge`");
+    }
     if (!run_shard.empty() || run_mpi) {
       bisac::ClusterRunArgs cargs;
       cargs.campaign_path = campaign_path;
@@ -295,16 +312,33 @@ int main(int argc, char** argv) {
       cargs.threads = run_threads;
       cargs.quiet = run_quiet;
       cargs.progress_every_s = run_progress_s.value_or(0.0);
+      cargs.checkpoint_every_s = run_checkpoint_s;
+      cargs.resume = run_resume;
+      cargs.resume_command = bisac::ResumeCommand(argc, argv);
       return bisac::ClusterRunCommand(cargs, campaign);
     }
 
-    // Issue 6: a run always starts clean (results are written only when it
-    // completes); say so, and whether DIR holds an earlier run's results.
-    if (std::filesystem::exists(std::filesystem::path(dir) / "meta.json")) {
-      std::cerr << "bisac run: " << dir << " holds complete results of an earlier run; starting clean "
-                << "(they are replaced only when this run completes)\n";
-    } else {
-      std::cerr << "bisac run: no complete results in " << dir << " from an earlier run; starting clean\n";
+    // Issue 6: a run starts clean (results are written only when it
+    // completes) unless --resume finds a checkpoint (issue 15); say which,
+    // and whether DIR holds an earlier run's results or checkpoint.
+    const std::string checkpoint_path =
+        (std::filesystem::path(dir) / bisac::CheckpointFileName({}, false)).string();
+    const bool has_checkpoint = std::filesystem::exists(checkpoint_path);
+    if (!run_resume || !has_checkpoint) {
+      if (std::filesystem::exists(std::filesystem::path(dir) / "meta.json")) {
+        std::cerr << "bisac run: " << dir << " holds complete results of an earlier run; starting clean "
+                  << "(they are replaced only when this run completes)\n";
+      } else {
+        std::cerr << "bisac run: no complete results in " << dir << " from an earlier run; starting clean\n";
+      }
+    }
+    if (!run_resume && has_checkpoint) {
+      std::cerr << "bisac run: " << checkpoint_path << " is the checkpoint of an interrupted run; not "
+                << "resumed without --resume (this run replaces it at its first checkpoint)\n";
+    }
+    // Temporaries of the outputs left by a run killed while writing them.
+    for (const char* name : {"summary.csv", "timing.csv", "trajectories.csv", "trials.csv", "meta.json"}) {
+      bisac::RemoveStaleTemporaries((std::filesystem::path(dir) / name).string());
     }
     bisac::InstallInterruptHandlers();
     bisac::RunOptions options;
@@ -312,27 +346,37 @@ int main(int argc, char** argv) {
     options.progress = !run_quiet && bisac::StderrIsTerminal();
     if (!run_quiet) options.progress_every_s = run_progress_s.value_or(0.0);
     options.stop = &bisac::InterruptFlag();
+    options.checkpoint.path = checkpoint_path;
+    options.checkpoint.every_s = run_checkpoint_s;
+    options.checkpoint.resume = run_resume;
+    options.checkpoint.log = [](const std::string& m) { std::cerr << "bisac run: " << m << "\n"; };
     bisac::CampaignSummary summary;
+    bisac::CheckpointReport checkpoint;
     bisac::RunStatus status;
     try {
-      status = bisac::RunCampaign(campaign, options, &summary, &why);
+      status = bisac::RunCampaign(campaign, options, &summary, &why, &checkpoint);
     } catch (const std::exception& e) {
       std::cerr << "bisac run: error: " << e.what() << "; nothing written\n";
       return kRuntimeError;
     }
-    if (status == bisac::RunStatus::kInvalid) return Usage("run", why);
+    if (status == bisac::RunStatus::kInvalid || status == bisac::RunStatus::kRefused) {
+      return Usage("run", why);
+    }
     if (status == bisac::RunStatus::kInterrupted || bisac::InterruptSignal() != 0) {
-      return Interrupted("run", "stopped; nothing written to " + dir);
+      return Interrupted("run", "stopped; no results written to " + dir + "; " +
+                                    bisac::InterruptedCheckpointNote(checkpoint, bisac::ResumeCommand(argc, argv)));
     }
     if (!bisac::WriteCampaignOutputs(dir, summary, &why)) {
       std::cerr << "bisac run: error: " << why << "\n";
       return kRuntimeError;
     }
+    if (!bisac::RemoveCheckpoint(checkpoint_path, &why)) std::cerr << "bisac run: warning: " << why << "\n";
     if (!run_quiet) {
+      const bool calibrated = summary.calibration || !summary.calibration_json.is_null();
       std::cerr << fmt::format("bisac run: {}: {} point(s) x {} scheme(s) x {} trials, psi {:.6g}{}, "
                                "{:.1f} s; wrote {}/summary.csv, timing.csv, trajectories.csv, meta.json\n",
                                campaign.name, summary.points.size(), campaign.schemes.size(),
-                               campaign.trials, summary.psi, summary.calibration ? " (calibrated)" : "",
+                               campaign.trials, summary.psi, calibrated ? " (calibrated)" : "",
                                summary.wall_s, dir);
     }
     return 0;

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "montecarlo/checkpoint.h"
 #include "montecarlo/progress.h"
 #include "montecarlo/runner.h"
 #include "montecarlo/shard.h"
@@ -67,16 +68,22 @@ int ClusterRunCommand(const ClusterRunArgs& args, const Campaign& loaded) {
   if (!args.shard.empty()) {
     ShardSpec spec;
     if (!ParseShardSpec(args.shard, &spec, &why)) return Usage("run", why);
+    options.checkpoint.path = args.dir + "/" + CheckpointFileName(spec, true);
+    options.checkpoint.every_s = args.checkpoint_every_s;
+    options.checkpoint.resume = args.resume;
+    options.checkpoint.log = [](const std::string& m) { std::cerr << "bisac run: " << m << "\n"; };
     std::string path;
     RunStatus st;
+    CheckpointReport report;
     try {
-      st = RunShard(src, campaign, spec, args.dir, options, &path, &why);
+      st = RunShard(src, campaign, spec, args.dir, options, &path, &why, &report);
     } catch (const std::exception& e) {
       return Failure("run", std::string(e.what()) + "; no shard file written");
     }
-    if (st == RunStatus::kInvalid) return Usage("run", why);
+    if (st == RunStatus::kInvalid || st == RunStatus::kRefused) return Usage("run", why);
     if (st == RunStatus::kInterrupted || InterruptSignal() != 0) {
-      return Interrupted("run", "stopped; no shard file written to " + args.dir);
+      return Interrupted("run", "stopped; no shard file written to " + args.dir + "; " +
+                                    InterruptedCheckpointNote(report, args.resume_command));
     }
     if (!args.quiet) {
       std::cerr << fmt::format("bisac run: {}: shard {}/{} of {} block(s) per point; wrote {}\n",

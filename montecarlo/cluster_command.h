@@ -24,6 +24,10 @@ struct ClusterRunArgs {
   int threads = 2;
   bool quiet = false;
   double progress_every_s = 0.0;        // --progress-every, validated
+  // Checkpoints (issue 15): --shard only; an --mpi run keeps none.
+  double checkpoint_every_s = 30.0;     // --checkpoint-every, validated
+  bool resume = false;                  // --resume
+  std::string resume_command;           // printed when interrupted
 };
 
 // `campaign` is what `bisac run` loaded (overrides applied); the file is

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "montecarlo/checkpoint.h"
 #include "montecarlo/progress.h"
 #include "montecarlo/trial_blocks.h"
 
@@ -68,6 +69,13 @@ bool RunOptions::IsValid(std::string* why) const {
     }
     return false;
   }
+  if (!(std::isfinite(checkpoint.every_s) && checkpoint.every_s >= 0.0)) {
+    if (why != nullptr) {
+      *why = fmt::format("checkpoint-every = {}: must be a finite number of seconds >= 0 "
+                         "(0: no checkpoints)", checkpoint.every_s);
+    }
+    return false;
+  }
   return true;
 }
 
@@ -84,6 +92,10 @@ const SchemeSummary* CampaignSummary::Find(const std::vector<std::string>& value
 
 std::uint64_t BlockCount(std::uint64_t trials) {
   return (trials + kTrialBlockSize - 1) / kTrialBlockSize;
+}
+
+std::uint64_t TrialsInBlocks(std::uint64_t blocks, std::uint64_t trials) {
+  return std::min(trials, blocks * kTrialBlockSize);
 }
 
 RunStatus PrepareCampaign(const Campaign& campaign_in, const RunOptions& options,
@@ -131,7 +143,7 @@ RunStatus PrepareCampaign(const Campaign& campaign_in, const RunOptions& options
 RunStatus RunCampaignBlocks(const PreparedCampaign& prepared, const RunOptions& options,
                             const std::function<bool(std::uint64_t)>& select,
                             ProgressMeter* progress, const BlockSink& sink,
-                            std::vector<double>* point_wall_s) {
+                            std::vector<double>* point_wall_s, BlockPosition from) {
   const Campaign& campaign = prepared.summary.campaign;
   const std::vector<SweepPoint>& points = prepared.points;
   const int n_schemes = static_cast<int>(campaign.schemes.size());
@@ -142,8 +154,9 @@ RunStatus RunCampaignBlocks(const PreparedCampaign& prepared, const RunOptions& 
     }
   }
   if (point_wall_s != nullptr) point_wall_s->assign(points.size(), 0.0);
-  for (std::size_t pi = 0; pi < points.size(); ++pi) {
+  for (std::size_t pi = from.point; pi < points.size(); ++pi) {
     const auto t0 = std::chrono::steady_clock::now();
+    const auto todo = [&](std::uint64_t b) { return (pi > from.point || b >= from.block) && select(b); };
     const SweepPoint& point = points[pi];
     const Scenario& s = point.scenario;
     if (progress != nullptr) {
@@ -160,7 +173,7 @@ RunStatus RunCampaignBlocks(const PreparedCampaign& prepared, const RunOptions& 
     }
 
     const bool done = RunSelectedTrialBlocks<TaskResult>(
-        campaign.trials, n_schemes, options.threads, options.stop, progress, select,
+        campaign.trials, n_schemes, options.threads, options.stop, progress, todo,
         [&](std::uint64_t trial, int scheme) {
           TaskResult r;
           std::vector<SlotRecord> rec = episodes[scheme]->Run(campaign.seed, trial);
@@ -199,7 +212,7 @@ RunStatus RunCampaignBlocks(const PreparedCampaign& prepared, const RunOptions& 
 
 SummaryFolder::SummaryFolder(const PreparedCampaign& prepared)
     : summary_(prepared.summary), points_(&prepared.points),
-      blocks_(BlockCount(prepared.summary.campaign.trials)) {
+      trials_(prepared.summary.campaign.trials), blocks_(BlockCount(trials_)) {
   summary_.points.clear();
   summary_.per_trial.clear();
 }
@@ -224,6 +237,7 @@ void SummaryFolder::FinishPoint() {
     ps.schemes[k].scheme = summary_.campaign.schemes[k];
     ps.schemes[k].rows = total_[k].Finish(ps.scenario);
   }
+  finished_totals_.push_back(std::move(total_));
   total_.clear();
 }
 
@@ -279,8 +293,72 @@ bool SummaryFolder::Finish(CampaignSummary* summary, std::string* why) {
   return true;
 }
 
+std::vector<BlockPartial> SummaryFolder::Snapshot() const {
+  std::vector<BlockPartial> out;
+  for (std::size_t pi = 0; pi < summary_.points.size(); ++pi) {
+    const bool finished = pi < finished_totals_.size();
+    BlockPartial p;
+    p.point = pi;
+    p.block = finished ? blocks_ : next_block_;
+    if (p.block == 0) continue;  // restored, nothing folded yet
+    p.schemes = finished ? finished_totals_[pi] : total_;
+    for (const SchemeSummary& sc : summary_.points[pi].schemes) p.traces.push_back(sc.trace);
+    for (const PerTrialRow& r : summary_.per_trial) {
+      if (r.point == pi) p.per_trial.push_back(r);
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+bool SummaryFolder::Restore(std::vector<BlockPartial>&& records, std::string* why) {
+  auto fail = [&](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (!summary_.points.empty()) return fail("Restore: the fold has already started");
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    BlockPartial& r = records[i];
+    const bool last = i + 1 == records.size();
+    if (r.point != i || r.point >= points_->size() || r.block > blocks_ ||
+        (!last && r.block != blocks_) || r.block == 0 || r.schemes.size() != summary_.campaign.schemes.size()) {
+      return fail(fmt::format("record {} (point {}, {} block(s) folded) does not continue the fold "
+                              "of {} point(s) x {} block(s)", i, r.point, r.block, points_->size(), blocks_));
+    }
+    StartPoint();
+    total_ = std::move(r.schemes);
+    for (std::size_t k = 0; k < r.traces.size() && k < total_.size(); ++k) {
+      summary_.points.back().schemes[k].trace = std::move(r.traces[k]);
+    }
+    for (PerTrialRow& row : r.per_trial) summary_.per_trial.push_back(row);
+    next_block_ = r.block;
+    if (!last) FinishPoint();
+  }
+  return true;
+}
+
+BlockPosition SummaryFolder::Next() const {
+  if (summary_.points.empty()) return {};
+  return {summary_.points.size() - 1, next_block_};
+}
+
+std::uint64_t SummaryFolder::TrialsFolded() const {
+  if (summary_.points.empty()) return 0;
+  return (summary_.points.size() - 1) * trials_ + TrialsInBlocks(next_block_, trials_);
+}
+
+namespace {
+
+std::vector<std::string> EncodeAll(const std::vector<BlockPartial>& partials) {
+  std::vector<std::string> out(partials.size());
+  for (std::size_t i = 0; i < partials.size(); ++i) EncodeBlockPartial(partials[i], &out[i]);
+  return out;
+}
+
+}  // namespace
+
 RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
-                      CampaignSummary* summary, std::string* why) {
+                      CampaignSummary* summary, std::string* why, CheckpointReport* report) {
   const auto start = std::chrono::steady_clock::now();
   if (!options.IsValid(why)) return RunStatus::kInvalid;
   std::string inner;
@@ -298,23 +376,57 @@ RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
   ProgressMeter progress(options.progress, planned, options.progress_every_s);
 
   PreparedCampaign prepared;
-  RunStatus st = PrepareCampaign(campaign_in, options, &progress, &prepared, why);
+  ResumedRun resumed;
+  RunStatus st = OpenCheckpointedRun(campaign_in, ShardSpec{}, CheckpointKind::kFold, options,
+                                     &progress, &prepared, &resumed, why);
   if (st != RunStatus::kOk) return st;
   SummaryFolder folder(prepared);
+  if (!folder.Restore(std::move(resumed.records), &inner)) {
+    if (why != nullptr) *why = options.checkpoint.path + ": " + inner + "; nothing changed";
+    return RunStatus::kRefused;
+  }
+  Checkpointer checkpoint(options.checkpoint, prepared, campaign_in, ShardSpec{},
+                          CheckpointKind::kFold, options.threads);
+  const std::uint64_t recovered = folder.TrialsFolded();
+  checkpoint.set_trials_kept(resumed.found ? recovered : 0);
   std::vector<double> wall;
+  auto write = [&] {
+    // Wall times so far, the earlier processes' included.
+    std::vector<double> w = wall;
+    w.resize(prepared.points.size(), 0.0);
+    double wall_s = Seconds(start), calibration_wall_s = prepared.summary.calibration_wall_s;
+    AddEarlierTiming(resumed.timing, &w, &wall_s, &calibration_wall_s);
+    return checkpoint.Write(EncodeAll(folder.Snapshot()), folder.TrialsFolded(),
+                            CheckpointTiming(w, wall_s, calibration_wall_s));
+  };
+  // A fresh calibration is kept at once: a resume never recomputes psi.
+  if (checkpoint.enabled() && prepared.summary.calibration) write();
   st = RunCampaignBlocks(
       prepared, options, [](std::uint64_t) { return true; }, &progress,
       [&](BlockPartial&& p) {
         std::string w;
         if (!folder.Add(std::move(p), &w)) throw std::logic_error("RunCampaign: " + w);
+        if (checkpoint.Due()) write();
       },
-      &wall);
+      &wall, folder.Next());
+  progress.Finish();
+  if (st == RunStatus::kInterrupted && checkpoint.enabled() &&
+      folder.TrialsFolded() + (prepared.summary.calibration ? 1 : 0) > 0) {
+    write();
+  }
+  if (report != nullptr) {
+    report->path = options.checkpoint.path;
+    report->resumed = resumed.found;
+    report->trials_recovered = resumed.found ? recovered : 0;
+    report->trials_kept = checkpoint.trials_kept();
+    report->trials_total = checkpoint.trials_total();
+  }
   if (st != RunStatus::kOk) return st;
   CampaignSummary out;
   if (!folder.Finish(&out, why)) throw std::logic_error("RunCampaign: folder incomplete");
-  for (std::size_t i = 0; i < out.points.size() && i < wall.size(); ++i) out.points[i].wall_s = wall[i];
-  progress.Finish();
   out.wall_s = Seconds(start);
+  AddEarlierTiming(resumed.timing, &wall, &out.wall_s, &out.calibration_wall_s);
+  for (std::size_t i = 0; i < out.points.size() && i < wall.size(); ++i) out.points[i].wall_s = wall[i];
   *summary = std::move(out);
   return RunStatus::kOk;
 }

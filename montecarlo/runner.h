@@ -33,12 +33,30 @@
 
 namespace bisac {
 
+// Checkpoints and --resume (issue 15; montecarlo/checkpoint.h).
+struct CheckpointOptions {
+  std::string path;        // the checkpoint file; empty: no checkpoint
+  double every_s = 30.0;   // seconds between checkpoints; 0: none written
+  bool resume = false;     // continue from `path` when it exists
+  std::function<void(const std::string&)> log;  // one-line notes (may be empty)
+};
+
+// What a run did with its checkpoint.
+struct CheckpointReport {
+  std::string path;
+  bool resumed = false;              // a checkpoint was found and continued
+  std::uint64_t trials_recovered = 0;  // trials x points found in it
+  std::uint64_t trials_kept = 0;     // in the checkpoint on disk at the end
+  std::uint64_t trials_total = 0;    // trials x points of the run (or shard)
+};
+
 struct RunOptions {
   int threads = 2;
   bool progress = false;                   // progress line on stderr (terminal form)
   double progress_every_s = 0.0;           // > 0: a progress line every this many seconds
                                            // (log form, for job logs; montecarlo/progress.h)
   const std::atomic<int>* stop = nullptr;  // interrupt flag (may be null)
+  CheckpointOptions checkpoint;            // off unless checkpoint.path is set
 
   bool IsValid(std::string* why) const;
 };
@@ -116,6 +134,13 @@ struct BlockPartial {
 };
 using BlockSink = std::function<void(BlockPartial&&)>;
 
+// The first block a run has not done yet: block `block` of point `point`
+// (a resumed run starts there; blocks before it are skipped).
+struct BlockPosition {
+  std::size_t point = 0;
+  std::uint64_t block = 0;
+};
+
 // Validates the campaign, builds its points and calibrates psi when asked
 // (deterministic: same campaign, same psi, for any thread count).
 RunStatus PrepareCampaign(const Campaign& campaign, const RunOptions& options,
@@ -125,11 +150,12 @@ RunStatus PrepareCampaign(const Campaign& campaign, const RunOptions& options,
 // Runs the blocks b with select(b) at every point, point by point, handing
 // each block partial to `sink` (on the calling thread, in (point, block)
 // order). A sink that throws stops the run (the exception propagates).
-// point_wall_s (may be null) gets the wall time of every point.
+// point_wall_s (may be null) gets the wall time of every point. Points
+// before from.point, and blocks before from.block at from.point, are skipped.
 RunStatus RunCampaignBlocks(const PreparedCampaign& prepared, const RunOptions& options,
                             const std::function<bool(std::uint64_t)>& select,
                             ProgressMeter* progress, const BlockSink& sink,
-                            std::vector<double>* point_wall_s);
+                            std::vector<double>* point_wall_s, BlockPosition from = {});
 
 // Folds block partials into the summary. They must come in (point, block)
 // order, every block of every point exactly once: the point's total is then
@@ -143,20 +169,39 @@ class SummaryFolder {
   // The summary (points with rows and trial 0 traces; wall times are left 0).
   bool Finish(CampaignSummary* summary, std::string* why);
 
+  // Checkpoints (issue 15): the state of the fold, one record per started
+  // point with its running total after its first `block` blocks, its trial-0
+  // traces and per-trial rows; Restore continues from such records (of this
+  // campaign, in point order). TrialsFolded counts trials x points.
+  std::vector<BlockPartial> Snapshot() const;
+  bool Restore(std::vector<BlockPartial>&& records, std::string* why);
+  BlockPosition Next() const;
+  std::uint64_t TrialsFolded() const;
+
  private:
   void StartPoint();
   void FinishPoint();
   CampaignSummary summary_;
   const std::vector<SweepPoint>* points_;
+  std::uint64_t trials_;
   std::uint64_t blocks_;
   std::uint64_t next_block_ = 0;
   std::vector<SchemeStatistics> total_;
+  std::vector<std::vector<SchemeStatistics>> finished_totals_;  // kept for Snapshot
 };
+
+// Trials x points in the first `blocks` blocks of a point of `trials` trials.
+std::uint64_t TrialsInBlocks(std::uint64_t blocks, std::uint64_t trials);
 
 // Runs the campaign (calibrating psi first when asked). kInterrupted when
 // options.stop was set: *summary is then incomplete and must not be written.
+// With options.checkpoint.path: checkpoints every checkpoint.every_s seconds
+// and when interrupted; with checkpoint.resume continues from the checkpoint
+// (kRefused when it is of another run or damaged). *report (may be null)
+// says what was recovered and kept.
 RunStatus RunCampaign(const Campaign& campaign, const RunOptions& options,
-                      CampaignSummary* summary, std::string* why = nullptr);
+                      CampaignSummary* summary, std::string* why = nullptr,
+                      CheckpointReport* report = nullptr);
 
 }  // namespace bisac
 

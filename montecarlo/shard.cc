@@ -17,7 +17,9 @@
 
 #include <fmt/format.h>
 
+#include "montecarlo/atomic_file.h"
 #include "montecarlo/build_info.h"
+#include "montecarlo/checkpoint.h"
 #include "montecarlo/byte_codec.h"
 #include "montecarlo/progress.h"
 #include "montecarlo/text_file.h"
@@ -30,7 +32,6 @@
 namespace bisac {
 namespace {
 
-constexpr char kMagic[] = "BISACSH1";  // 8 bytes + NUL
 constexpr int kFormatVersion = 1;
 constexpr const char* kExtension = ".bisacshard";
 
@@ -108,90 +109,6 @@ bool GetSlotRecord(std::string_view* in, SlotRecord* r) {
   }
   return true;
 }
-
-// A sequential reader of one shard file, hashing what it reads.
-class ShardReader {
- public:
-  bool Open(const std::string& path, std::string* why) {
-    path_ = path;
-    in_.open(path, std::ios::binary);
-    if (!in_) return Fail(why, "cannot open: " + std::string(std::strerror(errno)));
-    std::string magic(8, '\0');
-    if (!Read(magic.data(), 8) || magic != std::string(kMagic, 8)) {
-      return Fail(why, "not a bisac shard file (bad magic)");
-    }
-    std::string header;
-    if (!ReadBytes(&header)) return Fail(why, "truncated header");
-    nlohmann::json j = nlohmann::json::parse(header, nullptr, false);
-    if (j.is_discarded()) return Fail(why, "header is not JSON");
-    std::string inner;
-    if (!ShardHeader::FromJson(j, &header_, &inner)) return Fail(why, "header: " + inner);
-    return true;
-  }
-
-  // Next record: 'B' (a block partial), 'T' (timing JSON) or 'E' (the end,
-  // checked). 0 with *why on error.
-  char Next(std::string* payload, std::string* why) {
-    const std::uint64_t before = hash_;
-    char tag = 0;
-    if (!Read(&tag, 1)) return Fail(why, "truncated: no end marker (an unfinished shard?)"), 0;
-    if (tag == 'E') {
-      std::string tail(16, '\0');
-      if (!in_.read(tail.data(), 16)) return Fail(why, "truncated end marker"), 0;
-      std::string_view v(tail);
-      std::uint64_t records = 0, hash = 0;
-      codec::GetU64(&v, &records);
-      codec::GetU64(&v, &hash);
-      if (hash != before) return Fail(why, "checksum mismatch: the file is corrupt"), 0;
-      if (records != records_) {
-        return Fail(why, fmt::format("{} records, the end marker says {}", records_, records)), 0;
-      }
-      if (in_.peek() != std::char_traits<char>::eof()) {
-        return Fail(why, "bytes after the end marker"), 0;
-      }
-      return 'E';
-    }
-    if (tag != 'B' && tag != 'T') return Fail(why, fmt::format("bad record tag {}", int(tag))), 0;
-    if (!ReadBytes(payload)) return Fail(why, "truncated record"), 0;
-    if (tag == 'B') ++records_;
-    return tag;
-  }
-
-  const ShardHeader& header() const { return header_; }
-  const std::string& path() const { return path_; }
-
- private:
-  bool Fail(std::string* why, const std::string& m) {
-    if (why != nullptr) *why = path_ + ": " + m;
-    return false;
-  }
-  bool Read(char* p, std::size_t n) {
-    if (!in_.read(p, static_cast<std::streamsize>(n))) return false;
-    hash_ = codec::Fnv1a64(std::string_view(p, n), hash_);
-    return true;
-  }
-  bool ReadBytes(std::string* out) {
-    std::uint64_t n = 0;
-    int shift = 0;
-    while (true) {
-      char c = 0;
-      if (shift > 63 || !Read(&c, 1)) return false;
-      const auto b = static_cast<unsigned char>(c);
-      n |= static_cast<std::uint64_t>(b & 0x7f) << shift;
-      shift += 7;
-      if ((b & 0x80) == 0) break;
-    }
-    if (n > (std::uint64_t{1} << 34)) return false;
-    out->resize(static_cast<std::size_t>(n));
-    return n == 0 || Read(out->data(), out->size());
-  }
-
-  std::string path_;
-  std::ifstream in_;
-  std::uint64_t hash_ = 0xcbf29ce484222325ull;
-  std::uint64_t records_ = 0;
-  ShardHeader header_;
-};
 
 }  // namespace
 
@@ -354,6 +271,7 @@ nlohmann::json ShardHeader::ToJson() const {
   j["bisac_version"] = bisac_version;
   j["git_commit"] = git_commit;
   j["threads"] = threads;
+  if (!checkpoint.is_null()) j["checkpoint"] = checkpoint;
   return j;
 }
 
@@ -389,6 +307,7 @@ bool ShardHeader::FromJson(const nlohmann::json& j, ShardHeader* h, std::string*
     r.bisac_version = j.at("bisac_version").get<std::string>();
     r.git_commit = j.at("git_commit").get<std::string>();
     r.threads = j.at("threads").get<int>();
+    r.checkpoint = j.value("checkpoint", nlohmann::json());
     if (r.spec.count < 1 || r.spec.index >= r.spec.count) {
       if (why != nullptr) *why = "shard index out of range";
       return false;
@@ -434,6 +353,79 @@ bool PrepareFromHeader(const ShardHeader& h, PreparedCampaign* prepared, std::st
   return true;
 }
 
+// --- ShardReader ---
+
+bool ShardReader::Open(const std::string& path, std::string* why, std::string_view magic) {
+  path_ = path;
+  in_.open(path, std::ios::binary);
+  if (!in_) return Fail(why, "cannot open: " + std::string(std::strerror(errno)));
+  std::string head(8, '\0');
+  if (!Read(head.data(), 8) || head != magic) {
+    return Fail(why, magic == kShardMagic ? "not a bisac shard file (bad magic)"
+                                          : "bad magic: not a file of this kind (truncated?)");
+  }
+  std::string header;
+  if (!ReadBytes(&header)) return Fail(why, "truncated header");
+  nlohmann::json j = nlohmann::json::parse(header, nullptr, false);
+  if (j.is_discarded()) return Fail(why, "header is not JSON");
+  std::string inner;
+  if (!ShardHeader::FromJson(j, &header_, &inner)) return Fail(why, "header: " + inner);
+  return true;
+}
+
+char ShardReader::Next(std::string* payload, std::string* why) {
+  const std::uint64_t before = hash_;
+  char tag = 0;
+  if (!Read(&tag, 1)) return Fail(why, "truncated: no end marker (an unfinished shard?)"), 0;
+  if (tag == 'E') {
+    std::string tail(16, '\0');
+    if (!in_.read(tail.data(), 16)) return Fail(why, "truncated end marker"), 0;
+    std::string_view v(tail);
+    std::uint64_t records = 0, hash = 0;
+    codec::GetU64(&v, &records);
+    codec::GetU64(&v, &hash);
+    if (hash != before) return Fail(why, "checksum mismatch: the file is corrupt"), 0;
+    if (records != records_) {
+      return Fail(why, fmt::format("{} records, the end marker says {}", records_, records)), 0;
+    }
+    if (in_.peek() != std::char_traits<char>::eof()) {
+      return Fail(why, "bytes after the end marker"), 0;
+    }
+    return 'E';
+  }
+  if (tag != 'B' && tag != 'T') return Fail(why, fmt::format("bad record tag {}", int(tag))), 0;
+  if (!ReadBytes(payload)) return Fail(why, "truncated record"), 0;
+  if (tag == 'B') ++records_;
+  return tag;
+}
+
+bool ShardReader::Fail(std::string* why, const std::string& m) {
+  if (why != nullptr) *why = path_ + ": " + m;
+  return false;
+}
+
+bool ShardReader::Read(char* p, std::size_t n) {
+  if (!in_.read(p, static_cast<std::streamsize>(n))) return false;
+  hash_ = codec::Fnv1a64(std::string_view(p, n), hash_);
+  return true;
+}
+
+bool ShardReader::ReadBytes(std::string* out) {
+  std::uint64_t n = 0;
+  int shift = 0;
+  while (true) {
+    char c = 0;
+    if (shift > 63 || !Read(&c, 1)) return false;
+    const auto b = static_cast<unsigned char>(c);
+    n |= static_cast<std::uint64_t>(b & 0x7f) << shift;
+    shift += 7;
+    if ((b & 0x80) == 0) break;
+  }
+  if (n > (std::uint64_t{1} << 34)) return false;
+  out->resize(static_cast<std::size_t>(n));
+  return n == 0 || Read(out->data(), out->size());
+}
+
 // --- ShardWriter ---
 
 ShardWriter::~ShardWriter() { Abandon(); }
@@ -455,7 +447,8 @@ bool ShardWriter::Write(std::string_view bytes, std::string* why) {
   return true;
 }
 
-bool ShardWriter::Open(const std::string& path, const ShardHeader& header, std::string* why) {
+bool ShardWriter::Open(const std::string& path, const ShardHeader& header, std::string* why,
+                       std::string_view magic) {
   path_ = path;
   tmp_ = path + ".tmp." + std::to_string(::getpid());
   fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -465,7 +458,7 @@ bool ShardWriter::Open(const std::string& path, const ShardHeader& header, std::
   }
   hash_ = 0xcbf29ce484222325ull;
   records_ = 0;
-  std::string head(kMagic, 8);
+  std::string head(magic.substr(0, 8));
   codec::PutString(&head, header.ToJson().dump());
   return Write(head, why);
 }
@@ -473,6 +466,10 @@ bool ShardWriter::Open(const std::string& path, const ShardHeader& header, std::
 bool ShardWriter::Add(const BlockPartial& p, std::string* why) {
   std::string payload;
   EncodeBlockPartial(p, &payload);
+  return AddEncoded(payload, why);
+}
+
+bool ShardWriter::AddEncoded(std::string_view payload, std::string* why) {
   std::string rec(1, 'B');
   codec::PutString(&rec, payload);
   ++records_;
@@ -502,7 +499,7 @@ bool ShardWriter::Close(const nlohmann::json& timing, std::string* why) {
     return false;
   }
   tmp_.clear();
-  return true;
+  return SyncParentDirectory(path_, why);
 }
 
 void ShardWriter::Abandon() {
@@ -516,7 +513,7 @@ void ShardWriter::Abandon() {
 
 RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const ShardSpec& spec,
                    const std::string& dir, const RunOptions& options, std::string* path,
-                   std::string* why) {
+                   std::string* why, CheckpointReport* report) {
   const auto start = std::chrono::steady_clock::now();
   if (!campaign.IsValid(why)) return RunStatus::kInvalid;
   std::vector<SweepPoint> planned_points;
@@ -531,7 +528,9 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
                              (campaign.calibrate_psi ? campaign.calibration_trials : 0),
                          options.progress_every_s);
   PreparedCampaign prepared;
-  RunStatus st = PrepareCampaign(campaign, options, &progress, &prepared, why);
+  ResumedRun resumed;
+  RunStatus st = OpenCheckpointedRun(campaign, spec, CheckpointKind::kBlocks, options, &progress,
+                                     &prepared, &resumed, why);
   if (st != RunStatus::kOk) return st;
 
   ShardHeader h;
@@ -552,27 +551,67 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
   const std::string file = (std::filesystem::path(dir) / ShardFileName(spec)).string();
+  RemoveStaleTemporaries(file);  // a shard killed before its rename
   ShardWriter writer;
   std::string err;
   if (!writer.Open(file, h, &err)) throw std::runtime_error(err);
+  // The finished blocks (encoded), the checkpoint's records; a resumed
+  // shard starts with the recovered ones.
+  std::vector<std::string> done;
+  std::uint64_t trials_done = 0;
+  BlockPosition from;
+  auto keep = [&](const BlockPartial& p) {
+    done.emplace_back();
+    EncodeBlockPartial(p, &done.back());
+    if (!writer.AddEncoded(done.back(), &err)) throw std::runtime_error(err);
+    trials_done += std::min(kTrialBlockSize, campaign.trials - p.block * kTrialBlockSize);
+    from = {p.point, p.block + 1};
+  };
+  for (const BlockPartial& p : resumed.records) keep(p);
+  const std::uint64_t recovered = trials_done;
+  Checkpointer checkpoint(options.checkpoint, prepared, campaign, spec, CheckpointKind::kBlocks,
+                          options.threads);
+  checkpoint.set_trials_kept(trials_done);
   std::vector<double> wall;
+  auto write = [&] {
+    std::vector<double> w = wall;
+    w.resize(prepared.points.size(), 0.0);
+    double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    double cal_s = prepared.summary.calibration_wall_s;
+    AddEarlierTiming(resumed.timing, &w, &wall_s, &cal_s);
+    checkpoint.Write(done, trials_done, CheckpointTiming(w, wall_s, cal_s));
+  };
+  if (checkpoint.enabled() && prepared.summary.calibration) write();
   st = RunCampaignBlocks(
       prepared, options, [&](std::uint64_t b) { return spec.Has(b); }, &progress,
       [&](BlockPartial&& p) {
-        std::string e;
-        if (!writer.Add(p, &e)) throw std::runtime_error(e);
+        keep(p);
+        if (checkpoint.Due()) write();
       },
-      &wall);
+      &wall, from);
   progress.Finish();
+  if (st == RunStatus::kInterrupted && checkpoint.enabled() &&
+      (!done.empty() || prepared.summary.calibration)) {
+    write();
+  }
+  if (report != nullptr) {
+    report->path = options.checkpoint.path;
+    report->resumed = resumed.found;
+    report->trials_recovered = recovered;
+    report->trials_kept = checkpoint.trials_kept();
+    report->trials_total = checkpoint.trials_total();
+  }
   if (st != RunStatus::kOk) {
     writer.Abandon();
     return st;
   }
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  nlohmann::json timing = {{"point_wall_s", wall},
-                           {"wall_s", total},
-                           {"calibration_wall_s", prepared.summary.calibration_wall_s}};
-  if (!writer.Close(timing, &err)) throw std::runtime_error(err);
+  double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  double calibration_s = prepared.summary.calibration_wall_s;
+  AddEarlierTiming(resumed.timing, &wall, &total, &calibration_s);
+  if (!writer.Close(CheckpointTiming(wall, total, calibration_s), &err)) throw std::runtime_error(err);
+  if (!options.checkpoint.path.empty() && !RemoveCheckpoint(options.checkpoint.path, &err)) {
+    throw std::runtime_error(err);
+  }
   if (path != nullptr) *path = file;
   return RunStatus::kOk;
 }

@@ -46,6 +46,7 @@
 #define BISAC_MONTECARLO_SHARD_H_
 
 #include <cstdint>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -105,6 +106,8 @@ struct ShardHeader {
   std::string bisac_version;
   std::string git_commit;
   int threads = 0;
+  // A checkpoint's state (montecarlo/checkpoint.h); null in a shard file.
+  nlohmann::json checkpoint;
 
   nlohmann::json ToJson() const;
   static bool FromJson(const nlohmann::json& j, ShardHeader* h, std::string* why);
@@ -114,6 +117,10 @@ struct ShardHeader {
 // running anything; checks that the rebuilt campaign has the header's hash.
 bool PrepareFromHeader(const ShardHeader& h, PreparedCampaign* prepared, std::string* why);
 
+// The 8-byte magic of a shard file; a checkpoint (montecarlo/checkpoint.h)
+// has the same layout under its own magic, so neither is taken for the other.
+inline constexpr std::string_view kShardMagic = "BISACSH1";
+
 // Streams a shard file: header, then block partials, then the trailer.
 class ShardWriter {
  public:
@@ -122,10 +129,13 @@ class ShardWriter {
   ShardWriter(const ShardWriter&) = delete;
   ShardWriter& operator=(const ShardWriter&) = delete;
 
-  bool Open(const std::string& path, const ShardHeader& header, std::string* why);
+  bool Open(const std::string& path, const ShardHeader& header, std::string* why,
+            std::string_view magic = kShardMagic);
   bool Add(const BlockPartial& p, std::string* why);
-  // Writes the wall times and the trailer, syncs and renames the file into
-  // place.
+  // A block record already encoded (EncodeBlockPartial).
+  bool AddEncoded(std::string_view payload, std::string* why);
+  // Writes the wall times and the trailer, syncs the file, renames it into
+  // place and syncs the folder (the rename survives a power loss).
   bool Close(const nlohmann::json& timing, std::string* why);
   // Removes the temporary file (an interrupted or failed run).
   void Abandon();
@@ -138,12 +148,41 @@ class ShardWriter {
   std::uint64_t records_ = 0;
 };
 
+// Reads a file written by ShardWriter sequentially, hashing what it reads:
+// the magic and header on Open, then record by record; the end marker's
+// record count and checksum are checked when it is reached. Every error
+// names the file.
+class ShardReader {
+ public:
+  bool Open(const std::string& path, std::string* why, std::string_view magic = kShardMagic);
+  // Next record: 'B' (a block partial), 'T' (timing JSON) or 'E' (the end,
+  // checked). 0 with *why on error.
+  char Next(std::string* payload, std::string* why);
+
+  const ShardHeader& header() const { return header_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  bool Fail(std::string* why, const std::string& m);
+  bool Read(char* p, std::size_t n);
+  bool ReadBytes(std::string* out);
+
+  std::string path_;
+  std::ifstream in_;
+  std::uint64_t hash_ = 0xcbf29ce484222325ull;
+  std::uint64_t records_ = 0;
+  ShardHeader header_;
+};
+
 // `bisac run --shard I/N`: runs the shard's blocks of `campaign` and writes
 // DIR/shard-I-of-N.bisacshard. kInvalid with *why for bad input; throws
-// std::runtime_error when the file cannot be written.
+// std::runtime_error when the file cannot be written. With
+// options.checkpoint.path (DIR/shard-I-of-N.bisackpt, montecarlo/checkpoint.h)
+// the finished blocks are checkpointed, and with checkpoint.resume the shard
+// continues from them (kRefused when the checkpoint is of another run).
 RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const ShardSpec& spec,
                    const std::string& dir, const RunOptions& options, std::string* path,
-                   std::string* why);
+                   std::string* why, CheckpointReport* report = nullptr);
 
 // `bisac merge DIR...`: every argument is a shard file or a folder whose
 // *.bisacshard files are taken. Checks that all are of one campaign (hash)

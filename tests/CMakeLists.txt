@@ -51,3 +51,8 @@ bisac_add_test(cli_bad_input_test)
 add_dependencies(cli_bad_input_test bisac)  # runs the binary
 bisac_add_test(faults_test)
 add_dependencies(faults_test bisac)  # runs the binary
+# Checkpoints and --resume (issue 15).
+bisac_add_test(checkpoint_test)
+add_dependencies(checkpoint_test bisac)  # runs the binary
+bisac_add_test(resume_test)
+add_dependencies(resume_test bisac)  # runs the binary

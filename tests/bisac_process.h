@@ -5,6 +5,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -122,6 +123,42 @@ inline RunResult RunBisac(const std::vector<std::string>& args, const std::strin
   RunResult r;
   r.status = child.Wait(timeout);
   r.err = ReadText(err_path);
+  return r;
+}
+
+// Runs `bisac ARGS` with a file size limit of `limit_bytes` (SIGXFSZ ignored:
+// a write past the limit fails with EFBIG, as on a full disk).
+inline RunResult RunWithFileSizeLimit(const std::vector<std::string>& args, rlim_t limit_bytes) {
+  std::vector<std::string> full = {BisacBinary()};
+  full.insert(full.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : full) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // stderr into a pipe: the limit applies to files only.
+    ::dup2(fds[1], 2);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null >= 0) ::dup2(null, 1);
+    ::signal(SIGXFSZ, SIG_IGN);  // kept across exec
+    const struct rlimit rl = {limit_bytes, limit_bytes};
+    ::setrlimit(RLIMIT_FSIZE, &rl);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  RunResult r;
+  char buf[4096];
+  ssize_t n;
+  while ((n = ::read(fds[0], buf, sizeof buf)) > 0) r.err.append(buf, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return r;
 }
 

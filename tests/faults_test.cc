@@ -32,11 +32,16 @@ using bisac::testing::ScratchDir;
 using bisac::testing::WriteText;
 using namespace std::chrono_literals;
 
-// Every file of a folder with its content.
+using bisac::testing::RunWithFileSizeLimit;
+
+// Every file of a folder with its content, but the checkpoint an interrupted
+// run keeps (issue 15: a new file beside the results, not a change to them;
+// tests/checkpoint_test.cc tests it).
 std::map<std::string, std::string> Snapshot(const std::string& dir) {
   std::map<std::string, std::string> m;
   if (!std::filesystem::exists(dir)) return m;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().filename() == "checkpoint.bisackpt") continue;
     m[e.path().filename().string()] = ReadText(e.path().string());
   }
   return m;
@@ -48,42 +53,6 @@ bool HasTemporaryFiles(const std::string& dir) {
     if (e.path().filename().string().find(".tmp.") != std::string::npos) return true;
   }
   return false;
-}
-
-// Runs `bisac ARGS` with a file size limit of `limit_bytes` (SIGXFSZ ignored:
-// a write past the limit fails with EFBIG, as on a full disk).
-bisac::testing::RunResult RunWithFileSizeLimit(const std::vector<std::string>& args, rlim_t limit_bytes) {
-  std::vector<std::string> full = {bisac::testing::BisacBinary()};
-  full.insert(full.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : full) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  int fds[2];
-  if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    // stderr into a pipe: the limit applies to files only.
-    ::dup2(fds[1], 2);
-    ::close(fds[0]);
-    ::close(fds[1]);
-    const int null = ::open("/dev/null", O_WRONLY);
-    if (null >= 0) ::dup2(null, 1);
-    ::signal(SIGXFSZ, SIG_IGN);  // kept across exec
-    const struct rlimit rl = {limit_bytes, limit_bytes};
-    ::setrlimit(RLIMIT_FSIZE, &rl);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  ::close(fds[1]);
-  bisac::testing::RunResult r;
-  char buf[4096];
-  ssize_t n;
-  while ((n = ::read(fds[0], buf, sizeof buf)) > 0) r.err.append(buf, static_cast<std::size_t>(n));
-  ::close(fds[0]);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
 }
 
 const char* kSmall = "trials = 2\nschemes = [\"maneuverable\"]\n[scenario]\nnum_slots = 3\n";

@@ -1,0 +1,293 @@
+// Checkpoints (issue 15): the fold state they keep continues to the same
+// summary from any block; a kill or a full disk during a checkpoint write
+// leaves the previous checkpoint usable; a checkpoint of another campaign,
+// seed, trial count, psi, scenario or bisac version, or a truncated or
+// corrupt one, is refused with exit 2, naming what differs, and nothing in
+// its folder changes.
+#include "montecarlo/checkpoint.h"
+
+#include <signal.h>
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "bisac_process.h"
+#include "checkpoint_helpers.h"
+#include "montecarlo/summary_writer.h"
+
+namespace bisac {
+namespace {
+
+using namespace bisac::testing;
+
+// In process: a fold cut after any block, its state encoded, decoded and
+// restored into a fresh folder, then continued, gives the uninterrupted
+// summary and per-trial rows to the byte (the state is exact, not rounded).
+TEST(CheckpointTest, TheFoldStateContinuesToTheSameBytesFromEveryBlock) {
+  Campaign c;
+  std::string why;
+  ASSERT_TRUE(ParseCampaign(kResumable, "resumable.toml", &c, &why)) << why;
+  c.trials = 200;  // 4 blocks per point, the last one short
+  c.per_trial = true;
+  RunOptions o;
+  PreparedCampaign prepared;
+  ASSERT_EQ(PrepareCampaign(c, o, nullptr, &prepared, &why), RunStatus::kOk) << why;
+  std::vector<BlockPartial> partials;
+  ASSERT_EQ(RunCampaignBlocks(
+                prepared, o, [](std::uint64_t) { return true; }, nullptr,
+                [&](BlockPartial&& p) { partials.push_back(std::move(p)); }, nullptr),
+            RunStatus::kOk);
+  ASSERT_EQ(partials.size(), 2u * 4u);
+  auto fold = [&](SummaryFolder* f, std::size_t from, std::size_t to) {
+    for (std::size_t i = from; i < to; ++i) {
+      BlockPartial p = partials[i];
+      ASSERT_TRUE(f->Add(std::move(p), &why)) << why;
+    }
+  };
+  SummaryFolder whole(prepared);
+  fold(&whole, 0, partials.size());
+  CampaignSummary want;
+  ASSERT_TRUE(whole.Finish(&want, &why)) << why;
+
+  for (std::size_t cut = 0; cut <= partials.size(); ++cut) {
+    SCOPED_TRACE("cut after " + std::to_string(cut) + " block(s)");
+    SummaryFolder first(prepared);
+    fold(&first, 0, cut);
+    // Blocks of 64, 64, 64 and 8 trials at each of the two points.
+    const std::uint64_t sizes[] = {64, 64, 64, 8};
+    std::uint64_t folded = 0;
+    for (std::size_t i = 0; i < cut; ++i) folded += sizes[i % 4];
+    EXPECT_EQ(first.TrialsFolded(), folded);
+    std::vector<BlockPartial> restored;
+    for (const BlockPartial& p : first.Snapshot()) {
+      std::string bytes;
+      EncodeBlockPartial(p, &bytes);
+      BlockPartial d;
+      ASSERT_TRUE(DecodeBlockPartial(bytes, prepared, &d, &why)) << why;
+      restored.push_back(std::move(d));
+    }
+    SummaryFolder second(prepared);
+    ASSERT_TRUE(second.Restore(std::move(restored), &why)) << why;
+    const BlockPosition next = second.Next();
+    EXPECT_EQ(next.point, cut == 0 ? 0 : (cut - 1) / 4);
+    EXPECT_EQ(next.block, cut == 0 ? 0 : cut - 4 * ((cut - 1) / 4));
+    EXPECT_EQ(second.TrialsFolded(), folded);
+    fold(&second, cut, partials.size());
+    CampaignSummary got;
+    ASSERT_TRUE(second.Finish(&got, &why)) << why;
+    EXPECT_EQ(SummaryCsv(got), SummaryCsv(want));
+    EXPECT_EQ(TrajectoriesCsv(got), TrajectoriesCsv(want));
+    EXPECT_EQ(PerTrialCsv(got), PerTrialCsv(want));
+  }
+}
+
+// A folder with complete results of an earlier run and the checkpoint of an
+// interrupted one (killed in its fourth checkpoint write: three blocks kept).
+class CheckpointRefusalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    file_ = dir_ / "resumable.toml";
+    WriteText(file_, kResumable);
+    out_ = dir_ / "out";
+    const auto done = RunBisac({"run", file_, "--out", out_, "--trials", "64", "--quiet"}, dir_.path());
+    ASSERT_EQ(done.status, 0) << done.err;
+    ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "4");
+    const auto killed = RunBisac({"run", file_, "--out", out_, "--quiet", "--checkpoint-every", "0.000001"},
+                                 dir_.path());
+    ASSERT_EQ(killed.status, 128 + SIGKILL) << killed.err;
+    checkpoint_ = out_ + "/" + kCheckpointName;
+    ASSERT_TRUE(std::filesystem::exists(checkpoint_));
+  }
+
+  // `bisac run FILE ARGS --resume` is refused (exit 2) naming `what`, and
+  // nothing in the folder changes.
+  void ExpectRefused(const std::string& file, const std::vector<std::string>& args,
+                     const std::string& what) {
+    const auto before = FolderSnapshot(out_);
+    std::vector<std::string> cmd = {"run", file, "--out", out_, "--quiet", "--resume"};
+    cmd.insert(cmd.end(), args.begin(), args.end());
+    const auto r = RunBisac(cmd, dir_.path());
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("cannot resume from " + checkpoint_), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+    EXPECT_TRUE(FolderSnapshot(out_) == before) << "the folder changed";
+  }
+
+  // The campaign file with one line replaced (same name: same campaign).
+  std::string Variant(const std::string& from, const std::string& to) {
+    std::string text = kResumable;
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos);
+    text.replace(at, from.size(), to);
+    const std::string dir = dir_ / ("variant" + std::to_string(++variants_));
+    std::filesystem::create_directories(dir);
+    WriteText(dir + "/resumable.toml", text);
+    return dir + "/resumable.toml";
+  }
+
+  ScratchDir dir_{"checkpoint_refusal"};
+  std::string file_, out_, checkpoint_;
+  int variants_ = 0;
+};
+
+TEST_F(CheckpointRefusalTest, TheSameRunResumes) {
+  const auto r = RunBisac({"run", file_, "--out", out_, "--quiet", "--resume"}, dir_.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(RecoveredTrials(r.err), 3 * 64) << r.err;
+}
+
+TEST_F(CheckpointRefusalTest, AnotherSeed) {
+  ExpectRefused(file_, {"--seed", "12"}, "seed 11 in the checkpoint, 12 here");
+}
+
+TEST_F(CheckpointRefusalTest, AnotherTrialCount) {
+  ExpectRefused(file_, {"--trials", "600"}, "trials 640 in the checkpoint, 600 here");
+}
+
+TEST_F(CheckpointRefusalTest, AnotherPsi) {
+  ExpectRefused(Variant("psi = 3e-7", "psi = 4e-7"), {}, "psi 3e-07 in the checkpoint, 4e-07 here");
+  ExpectRefused(Variant("psi = 3e-7", "psi = \"calibrate\""), {}, "psi 3e-07 in the checkpoint, calibrate here");
+}
+
+TEST_F(CheckpointRefusalTest, AnotherScenario) {
+  ExpectRefused(Variant("num_slots = 5", "num_slots = 6"), {}, "scenario.num_slots 5 in the checkpoint, 6 here");
+}
+
+TEST_F(CheckpointRefusalTest, AnotherCampaign) {
+  ExpectRefused(Variant("name = \"resumable\"", "name = \"other\""), {},
+                "campaign resumable in the checkpoint, other here");
+  ExpectRefused(Variant("schemes = [\"static\", \"maneuverable\"]", "schemes = [\"static\"]"), {},
+                "schemes [\"static\",\"maneuverable\"] in the checkpoint, [\"static\"] here");
+}
+
+// The checkpoint rewritten, validly (checksum and all), as another bisac
+// version would have written it.
+TEST_F(CheckpointRefusalTest, AnotherBisacVersion) {
+  ShardReader reader;
+  std::string why, payload;
+  ASSERT_TRUE(reader.Open(checkpoint_, &why, kCheckpointMagic)) << why;
+  ShardHeader h = reader.header();
+  h.bisac_version = "0.0.1-elsewhere";
+  std::vector<std::string> records;
+  nlohmann::json timing;
+  for (char tag; (tag = reader.Next(&payload, &why)) != 'E';) {
+    ASSERT_NE(tag, 0) << why;
+    if (tag == 'B') records.push_back(payload);
+    if (tag == 'T') timing = nlohmann::json::parse(payload);
+  }
+  {
+    ShardWriter writer;
+    ASSERT_TRUE(writer.Open(checkpoint_, h, &why, kCheckpointMagic)) << why;
+    for (const std::string& r : records) ASSERT_TRUE(writer.AddEncoded(r, &why)) << why;
+    ASSERT_TRUE(writer.Close(timing, &why)) << why;
+  }
+  ExpectRefused(file_, {}, "bisac version 0.0.1-elsewhere (commit ");
+}
+
+TEST_F(CheckpointRefusalTest, ATruncatedCheckpoint) {
+  const std::string bytes = ReadText(checkpoint_);
+  for (const std::size_t keep : {std::size_t{0}, std::size_t{5}, bytes.size() / 2, bytes.size() - 1}) {
+    SCOPED_TRACE("truncated to " + std::to_string(keep) + " bytes");
+    WriteText(checkpoint_, bytes.substr(0, keep));
+    ExpectRefused(file_, {}, "damaged: ");
+  }
+}
+
+TEST_F(CheckpointRefusalTest, ACorruptCheckpoint) {
+  std::string bytes = ReadText(checkpoint_);
+  bytes[bytes.size() * 3 / 4] ^= 0x10;  // inside a record
+  WriteText(checkpoint_, bytes);
+  ExpectRefused(file_, {}, "checksum mismatch: the file is corrupt");
+}
+
+TEST_F(CheckpointRefusalTest, AShardFileIsNotACheckpoint) {
+  const std::string shards = dir_ / "shards";
+  const auto s = RunBisac({"run", file_, "--shard", "0/1", "--out", shards, "--quiet"}, dir_.path());
+  ASSERT_EQ(s.status, 0) << s.err;
+  WriteText(checkpoint_, ReadText(shards + "/shard-0-of-1.bisacshard"));
+  ExpectRefused(file_, {}, "bad magic");
+}
+
+// SIGKILL in the middle of a checkpoint write (the test hook): the previous
+// checkpoint is whole and resumes; the torn temporary file is removed.
+TEST(CheckpointFaultTest, AKillDuringTheWriteLeavesThePreviousCheckpointUsable) {
+  ScratchDir dir("checkpoint_kill");
+  const std::string file = dir / "resumable.toml";
+  WriteText(file, kResumable);
+  const auto ref = RunBisac({"run", file, "--out", dir / "ref", "--quiet"}, dir.path());
+  ASSERT_EQ(ref.status, 0) << ref.err;
+  const std::string out = dir / "out";
+  const std::vector<std::string> cmd = {"run", file, "--out", out, "--quiet", "--checkpoint-every", "0.000001"};
+  {
+    ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "7");  // six blocks kept
+    const auto k = RunBisac(cmd, dir.path());
+    ASSERT_EQ(k.status, 128 + SIGKILL) << k.err;
+  }
+  EXPECT_TRUE(HasTemporaryFiles(out)) << "the torn write is there";
+  std::vector<std::string> resume = cmd;
+  resume.push_back("--resume");
+  {
+    ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "3");  // killed again: eight blocks kept
+    const auto k = RunBisac(resume, dir.path());
+    ASSERT_EQ(k.status, 128 + SIGKILL) << k.err;
+    EXPECT_EQ(RecoveredTrials(k.err), 6 * 64) << k.err;
+  }
+  const auto r = RunBisac(resume, dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(RecoveredTrials(r.err), 8 * 64) << r.err;
+  EXPECT_FALSE(HasTemporaryFiles(out));
+  ExpectSameOutputs(ReadOutputs(dir / "ref", false), ReadOutputs(out, false));
+}
+
+// A full disk (a file size limit, as in tests/faults_test.cc) during every
+// checkpoint write and the final outputs: each failure is reported, the run
+// goes on, the previous checkpoint stays byte for byte, no temporary file is
+// left; with room again --resume continues from it.
+TEST(CheckpointFaultTest, AFullDiskDuringTheWriteLeavesThePreviousCheckpointUsable) {
+  ScratchDir dir("checkpoint_disk");
+  const std::string file = dir / "resumable.toml";
+  WriteText(file, kResumable);
+  const auto ref = RunBisac({"run", file, "--out", dir / "ref", "--quiet"}, dir.path());
+  ASSERT_EQ(ref.status, 0) << ref.err;
+  const std::string out = dir / "out";
+  const std::vector<std::string> cmd = {"run", file, "--out", out, "--quiet", "--checkpoint-every", "0.000001"};
+  {
+    ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "3");  // two blocks kept
+    ASSERT_EQ(RunBisac(cmd, dir.path()).status, 128 + SIGKILL);
+  }
+  const std::string checkpoint = out + "/" + kCheckpointName;
+  const std::string kept = ReadText(checkpoint);
+  // Smaller than the checkpoint kept and than summary.csv: nothing fits.
+  const rlim_t limit = std::min(kept.size(), ReadText(dir / "ref/summary.csv").size()) / 2;
+  std::vector<std::string> resume = cmd;
+  resume.push_back("--resume");
+  const auto full = RunWithFileSizeLimit(resume, limit);
+  EXPECT_EQ(full.status, 1) << full.err;
+  EXPECT_EQ(RecoveredTrials(full.err), 2 * 64) << full.err;
+  EXPECT_NE(full.err.find("warning: cannot write the checkpoint: cannot write"), std::string::npos) << full.err;
+  EXPECT_NE(full.err.find("File too large; the previous one (128 trials) is kept and the run goes on"),
+            std::string::npos) << full.err;
+  EXPECT_EQ(ReadText(checkpoint), kept);
+  EXPECT_FALSE(HasTemporaryFiles(out));
+  EXPECT_FALSE(std::filesystem::exists(out + "/summary.csv"));
+
+  const auto r = RunBisac(resume, dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(RecoveredTrials(r.err), 2 * 64) << r.err;
+  ExpectSameOutputs(ReadOutputs(dir / "ref", false), ReadOutputs(out, false));
+}
+
+TEST(CheckpointTest, ResumeCommandQuotesWhatTheShellWouldSplit) {
+  const char* args[] = {"bisac", "run", "my campaign.toml", "--out", "it's", "--threads", "2"};
+  EXPECT_EQ(ResumeCommand(7, const_cast<char**>(args)),
+            "bisac run 'my campaign.toml' --out 'it'\\''s' --threads 2 --resume");
+  const char* again[] = {"bisac", "run", "c.toml", "--resume"};
+  EXPECT_EQ(ResumeCommand(4, const_cast<char**>(again)), "bisac run c.toml --resume");
+}
+
+}  // namespace
+}  // namespace bisac
