@@ -301,6 +301,9 @@ int main(int argc, char** argv) {
       return Usage("run", "--resume: an --mpi run keeps no checkpoint; for a cluster run that survives "
                           "being killed use --shard I/N (with --resume) and `bisac merge`");
     }
+    if (run_mpi && run->count("--checkpoint-every") > 0) {
+      std::cerr << "bisac run: --checkpoint-every is ignored with --mpi (an --mpi run keeps no checkpoint)\n";
+    }
     if (!run_shard.empty() || run_mpi) {
       bisac::ClusterRunArgs cargs;
       cargs.campaign_path = campaign_path;

@@ -126,6 +126,23 @@ inline RunResult RunBisac(const std::vector<std::string>& args, const std::strin
   return r;
 }
 
+// Starts `bisac ARGS`, sends `sig` after `after`, waits (at most `timeout`)
+// for the exit.
+inline RunResult RunAndSignal(const std::vector<std::string>& args, const std::string& scratch,
+                              int sig, std::chrono::milliseconds after,
+                              std::chrono::milliseconds timeout = std::chrono::minutes(2)) {
+  std::vector<std::string> full = {BisacBinary()};
+  full.insert(full.end(), args.begin(), args.end());
+  const std::string err_path = scratch + "/signal_stderr.txt";
+  Child child(full, err_path);
+  std::this_thread::sleep_for(after);
+  child.Signal(sig);
+  RunResult r;
+  r.status = child.Wait(timeout);
+  r.err = ReadText(err_path);
+  return r;
+}
+
 // Runs `bisac ARGS` with a file size limit of `limit_bytes` (SIGXFSZ ignored:
 // a write past the limit fails with EFBIG, as on a full disk).
 inline RunResult RunWithFileSizeLimit(const std::vector<std::string>& args, rlim_t limit_bytes) {

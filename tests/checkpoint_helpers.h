@@ -116,6 +116,14 @@ class ScopedEnv {
   const char* name_;
 };
 
+// `bisac ARGS` with the test hook of montecarlo/checkpoint.h: SIGKILL inside
+// its `write`-th checkpoint write.
+inline RunResult KilledInCheckpointWrite(int write, const std::vector<std::string>& args,
+                                         const std::string& scratch) {
+  ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", std::to_string(write));
+  return RunBisac(args, scratch);
+}
+
 }  // namespace bisac::testing
 
 #endif  // BISAC_TESTS_CHECKPOINT_HELPERS_H_

@@ -95,9 +95,8 @@ class CheckpointRefusalTest : public ::testing::Test {
     out_ = dir_ / "out";
     const auto done = RunBisac({"run", file_, "--out", out_, "--trials", "64", "--quiet"}, dir_.path());
     ASSERT_EQ(done.status, 0) << done.err;
-    ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "4");
-    const auto killed = RunBisac({"run", file_, "--out", out_, "--quiet", "--checkpoint-every", "0.000001"},
-                                 dir_.path());
+    const auto killed = KilledInCheckpointWrite(
+        4, {"run", file_, "--out", out_, "--quiet", "--checkpoint-every", "0.000001"}, dir_.path());
     ASSERT_EQ(killed.status, 128 + SIGKILL) << killed.err;
     checkpoint_ = out_ + "/" + kCheckpointName;
     ASSERT_TRUE(std::filesystem::exists(checkpoint_));
@@ -212,73 +211,65 @@ TEST_F(CheckpointRefusalTest, AShardFileIsNotACheckpoint) {
   ExpectRefused(file_, {}, "bad magic");
 }
 
+// The resumable campaign, its uninterrupted outputs in ref/, and the command
+// that checkpoints it after every block into out/.
+class CheckpointFaultTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string file = dir_ / "resumable.toml";
+    WriteText(file, kResumable);
+    const auto ref = RunBisac({"run", file, "--out", dir_ / "ref", "--quiet"}, dir_.path());
+    ASSERT_EQ(ref.status, 0) << ref.err;
+    out_ = dir_ / "out";
+    cmd_ = {"run", file, "--out", out_, "--quiet", "--checkpoint-every", "0.000001"};
+    resume_ = cmd_;
+    resume_.push_back("--resume");
+  }
+  ScratchDir dir_{"checkpoint_fault"};
+  std::string out_;
+  std::vector<std::string> cmd_, resume_;
+};
+
 // SIGKILL in the middle of a checkpoint write (the test hook): the previous
 // checkpoint is whole and resumes; the torn temporary file is removed.
-TEST(CheckpointFaultTest, AKillDuringTheWriteLeavesThePreviousCheckpointUsable) {
-  ScratchDir dir("checkpoint_kill");
-  const std::string file = dir / "resumable.toml";
-  WriteText(file, kResumable);
-  const auto ref = RunBisac({"run", file, "--out", dir / "ref", "--quiet"}, dir.path());
-  ASSERT_EQ(ref.status, 0) << ref.err;
-  const std::string out = dir / "out";
-  const std::vector<std::string> cmd = {"run", file, "--out", out, "--quiet", "--checkpoint-every", "0.000001"};
-  {
-    ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "7");  // six blocks kept
-    const auto k = RunBisac(cmd, dir.path());
-    ASSERT_EQ(k.status, 128 + SIGKILL) << k.err;
-  }
-  EXPECT_TRUE(HasTemporaryFiles(out)) << "the torn write is there";
-  std::vector<std::string> resume = cmd;
-  resume.push_back("--resume");
-  {
-    ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "3");  // killed again: eight blocks kept
-    const auto k = RunBisac(resume, dir.path());
-    ASSERT_EQ(k.status, 128 + SIGKILL) << k.err;
-    EXPECT_EQ(RecoveredTrials(k.err), 6 * 64) << k.err;
-  }
-  const auto r = RunBisac(resume, dir.path());
+TEST_F(CheckpointFaultTest, AKillDuringTheWriteLeavesThePreviousCheckpointUsable) {
+  const auto k = KilledInCheckpointWrite(7, cmd_, dir_.path());  // six blocks kept
+  ASSERT_EQ(k.status, 128 + SIGKILL) << k.err;
+  EXPECT_TRUE(HasTemporaryFiles(out_)) << "the torn write is there";
+  const auto k2 = KilledInCheckpointWrite(3, resume_, dir_.path());  // again: eight blocks kept
+  ASSERT_EQ(k2.status, 128 + SIGKILL) << k2.err;
+  EXPECT_EQ(RecoveredTrials(k2.err), 6 * 64) << k2.err;
+  const auto r = RunBisac(resume_, dir_.path());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(RecoveredTrials(r.err), 8 * 64) << r.err;
-  EXPECT_FALSE(HasTemporaryFiles(out));
-  ExpectSameOutputs(ReadOutputs(dir / "ref", false), ReadOutputs(out, false));
+  EXPECT_FALSE(HasTemporaryFiles(out_));
+  ExpectSameOutputs(ReadOutputs(dir_ / "ref", false), ReadOutputs(out_, false));
 }
 
 // A full disk (a file size limit, as in tests/faults_test.cc) during every
 // checkpoint write and the final outputs: each failure is reported, the run
 // goes on, the previous checkpoint stays byte for byte, no temporary file is
 // left; with room again --resume continues from it.
-TEST(CheckpointFaultTest, AFullDiskDuringTheWriteLeavesThePreviousCheckpointUsable) {
-  ScratchDir dir("checkpoint_disk");
-  const std::string file = dir / "resumable.toml";
-  WriteText(file, kResumable);
-  const auto ref = RunBisac({"run", file, "--out", dir / "ref", "--quiet"}, dir.path());
-  ASSERT_EQ(ref.status, 0) << ref.err;
-  const std::string out = dir / "out";
-  const std::vector<std::string> cmd = {"run", file, "--out", out, "--quiet", "--checkpoint-every", "0.000001"};
-  {
-    ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "3");  // two blocks kept
-    ASSERT_EQ(RunBisac(cmd, dir.path()).status, 128 + SIGKILL);
-  }
-  const std::string checkpoint = out + "/" + kCheckpointName;
+TEST_F(CheckpointFaultTest, AFullDiskDuringTheWriteLeavesThePreviousCheckpointUsable) {
+  ASSERT_EQ(KilledInCheckpointWrite(3, cmd_, dir_.path()).status, 128 + SIGKILL);  // two blocks kept
+  const std::string checkpoint = out_ + "/" + kCheckpointName;
   const std::string kept = ReadText(checkpoint);
   // Smaller than the checkpoint kept and than summary.csv: nothing fits.
-  const rlim_t limit = std::min(kept.size(), ReadText(dir / "ref/summary.csv").size()) / 2;
-  std::vector<std::string> resume = cmd;
-  resume.push_back("--resume");
-  const auto full = RunWithFileSizeLimit(resume, limit);
+  const rlim_t limit = std::min(kept.size(), ReadText(dir_ / "ref/summary.csv").size()) / 2;
+  const auto full = RunWithFileSizeLimit(resume_, limit);
   EXPECT_EQ(full.status, 1) << full.err;
   EXPECT_EQ(RecoveredTrials(full.err), 2 * 64) << full.err;
   EXPECT_NE(full.err.find("warning: cannot write the checkpoint: cannot write"), std::string::npos) << full.err;
   EXPECT_NE(full.err.find("File too large; the previous one (128 trials) is kept and the run goes on"),
             std::string::npos) << full.err;
   EXPECT_EQ(ReadText(checkpoint), kept);
-  EXPECT_FALSE(HasTemporaryFiles(out));
-  EXPECT_FALSE(std::filesystem::exists(out + "/summary.csv"));
+  EXPECT_FALSE(HasTemporaryFiles(out_));
+  EXPECT_FALSE(std::filesystem::exists(out_ + "/summary.csv"));
 
-  const auto r = RunBisac(resume, dir.path());
+  const auto r = RunBisac(resume_, dir_.path());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(RecoveredTrials(r.err), 2 * 64) << r.err;
-  ExpectSameOutputs(ReadOutputs(dir / "ref", false), ReadOutputs(out, false));
+  ExpectSameOutputs(ReadOutputs(dir_ / "ref", false), ReadOutputs(out_, false));
 }
 
 TEST(CheckpointTest, ResumeCommandQuotesWhatTheShellWouldSplit) {

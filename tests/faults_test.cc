@@ -32,6 +32,7 @@ using bisac::testing::ScratchDir;
 using bisac::testing::WriteText;
 using namespace std::chrono_literals;
 
+using bisac::testing::RunAndSignal;
 using bisac::testing::RunWithFileSizeLimit;
 
 // Every file of a folder with its content, but the checkpoint an interrupted
@@ -111,25 +112,6 @@ TEST(FaultsTest, FullDiskOnEpisodeAndCalibrationWritesNoPartialFile) {
   EXPECT_FALSE(HasTemporaryFiles(dir.path()));
 }
 
-struct Interrupted {
-  int status;
-  std::string err;
-};
-
-Interrupted RunAndSignal(const std::vector<std::string>& args, const std::string& scratch, int sig,
-                         std::chrono::milliseconds after) {
-  std::vector<std::string> full = {bisac::testing::BisacBinary()};
-  full.insert(full.end(), args.begin(), args.end());
-  const std::string err_path = scratch + "/sig_stderr.txt";
-  Child child(full, err_path);
-  std::this_thread::sleep_for(after);
-  child.Signal(sig);
-  Interrupted o;
-  o.status = child.Wait(30s);
-  o.err = ReadText(err_path);
-  return o;
-}
-
 TEST(FaultsTest, InterruptKeepsEarlierResultsAndTheRerunSaysItStartsClean) {
   for (const int sig : {SIGINT, SIGTERM}) {
     SCOPED_TRACE(sig == SIGINT ? "SIGINT" : "SIGTERM");
@@ -139,13 +121,13 @@ TEST(FaultsTest, InterruptKeepsEarlierResultsAndTheRerunSaysItStartsClean) {
     const std::vector<std::string> cmd = {"run", dir / "long.toml", "--out", out, "--quiet"};
 
     // No earlier results: interrupted, nothing written; the rerun says it starts clean.
-    const Interrupted a = RunAndSignal(cmd, dir.path(), sig, 700ms);
+    const auto a = RunAndSignal(cmd, dir.path(), sig, 700ms, 30s);
     EXPECT_EQ(a.status, 128 + sig) << a.err;
     EXPECT_NE(a.err.find("no complete results in " + out + " from an earlier run; starting clean"),
               std::string::npos) << a.err;
     EXPECT_FALSE(std::filesystem::exists(out + "/meta.json"));
     EXPECT_FALSE(HasTemporaryFiles(out));
-    const Interrupted b = RunAndSignal(cmd, dir.path(), sig, 700ms);
+    const auto b = RunAndSignal(cmd, dir.path(), sig, 700ms, 30s);
     EXPECT_EQ(b.status, 128 + sig) << b.err;
     EXPECT_NE(b.err.find("starting clean"), std::string::npos) << b.err;
 
@@ -154,7 +136,7 @@ TEST(FaultsTest, InterruptKeepsEarlierResultsAndTheRerunSaysItStartsClean) {
     const auto done = RunBisac({"run", dir / "small.toml", "--out", out, "--quiet"}, dir.path());
     ASSERT_EQ(done.status, 0) << done.err;
     const auto before = Snapshot(out);
-    const Interrupted c = RunAndSignal(cmd, dir.path(), sig, 700ms);
+    const auto c = RunAndSignal(cmd, dir.path(), sig, 700ms, 30s);
     EXPECT_EQ(c.status, 128 + sig) << c.err;
     EXPECT_NE(c.err.find("holds complete results of an earlier run; starting clean"), std::string::npos)
         << c.err;

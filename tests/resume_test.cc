@@ -28,26 +28,6 @@ namespace {
 using namespace bisac::testing;
 using namespace std::chrono_literals;
 
-struct Finished {
-  int status;
-  std::string err;
-};
-
-// Starts `bisac ARGS`, sends `sig` after `after`, waits for the exit.
-Finished RunAndSignal(const std::vector<std::string>& args, const std::string& scratch, int sig,
-                      std::chrono::milliseconds after) {
-  std::vector<std::string> full = {BisacBinary()};
-  full.insert(full.end(), args.begin(), args.end());
-  const std::string err_path = scratch + "/signal_stderr.txt";
-  Child child(full, err_path);
-  std::this_thread::sleep_for(after);
-  child.Signal(sig);
-  Finished f;
-  f.status = child.Wait(std::chrono::minutes(2));
-  f.err = ReadText(err_path);
-  return f;
-}
-
 TEST(ResumeTest, TwentySigkillsAtRandomMomentsThenResumeGiveTheUninterruptedBytes) {
   ScratchDir dir("resume_kill");
   const std::string file = dir / "resumable.toml";
@@ -61,19 +41,21 @@ TEST(ResumeTest, TwentySigkillsAtRandomMomentsThenResumeGiveTheUninterruptedByte
   EXPECT_FALSE(std::filesystem::exists(dir / "ref" + "/" + kCheckpointName));
   const Outputs want = ReadOutputs(dir / "ref", /*drop_threads=*/true);
 
-  // Kills drawn uniformly in [5 ms, ref/6]: each process gets a share of the
-  // work, so about twenty kills land inside one campaign. A process that
+  // Kills drawn uniformly in [5 ms, ref/4]: each process gets a share of the
+  // work. Every other process checkpoints after every block (so that kills
+  // make progress on any machine), the others every 0.02 s. A process that
   // finishes before its kill is checked like the end, and a new campaign
   // (folder) starts.
   std::mt19937 rng(15);
-  std::uniform_int_distribution<long long> delay_ms(5, std::max<long long>(60, ref_ms / 6));
+  std::uniform_int_distribution<long long> delay_ms(5, std::max<long long>(60, ref_ms / 4));
   int kills = 0, completed = 0, resumed_with_work = 0;
   std::string out = dir / "run0";
-  while (kills < 20) {
+  for (int round = 0; kills < 20 && round < 200; ++round) {
     const std::string threads = std::to_string(1 + rng() % 2);
-    const Finished f = RunAndSignal({"run", file, "--out", out, "--threads", threads, "--quiet",
-                                     "--checkpoint-every", "0.05", "--resume"},
-                                    dir.path(), SIGKILL, std::chrono::milliseconds(delay_ms(rng)));
+    const std::string every = rng() % 2 == 0 ? "0.000001" : "0.02";
+    const RunResult f = RunAndSignal({"run", file, "--out", out, "--threads", threads, "--quiet",
+                                      "--checkpoint-every", every, "--resume"},
+                                     dir.path(), SIGKILL, std::chrono::milliseconds(delay_ms(rng)));
     if (RecoveredTrials(f.err) > 0) ++resumed_with_work;
     if (f.status == 128 + SIGKILL) {
       ++kills;
@@ -84,6 +66,7 @@ TEST(ResumeTest, TwentySigkillsAtRandomMomentsThenResumeGiveTheUninterruptedByte
     ExpectSameOutputs(want, ReadOutputs(out, true));
     out = dir / ("run" + std::to_string(++completed));
   }
+  ASSERT_GE(kills, 20);
   const auto last = RunBisac({"run", file, "--out", out, "--threads", "1", "--quiet",
                               "--checkpoint-every", "0.05", "--resume"}, dir.path());
   ASSERT_EQ(last.status, 0) << last.err;
@@ -162,14 +145,6 @@ TEST(ResumeTest, ResumeWithoutACheckpointStartsCleanAndSaysSo) {
   EXPECT_TRUE(std::filesystem::exists(dir / "out/meta.json"));
 }
 
-// The test hook of montecarlo/checkpoint.h: SIGKILL inside the N-th write.
-Finished KilledAtCheckpointWrite(int write, const std::vector<std::string>& args,
-                                 const std::string& scratch) {
-  ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", std::to_string(write));
-  const auto r = RunBisac(args, scratch);
-  return {r.status, r.err};
-}
-
 TEST(ResumeTest, AShardResumesAndTheMergeGivesTheOneProcessBytes) {
   ScratchDir dir("resume_shard");
   const std::string file = dir / "resumable.toml";
@@ -181,7 +156,7 @@ TEST(ResumeTest, AShardResumesAndTheMergeGivesTheOneProcessBytes) {
   // fourth checkpoint write, it keeps three blocks.
   const std::vector<std::string> shard0 = {"run", file, "--shard", "0/2", "--out", shards,
                                            "--quiet", "--checkpoint-every", "0.000001"};
-  const Finished k = KilledAtCheckpointWrite(4, shard0, dir.path());
+  const RunResult k = KilledInCheckpointWrite(4, shard0, dir.path());
   ASSERT_EQ(k.status, 128 + SIGKILL) << k.err;
   EXPECT_TRUE(std::filesystem::exists(shards + "/shard-0-of-2.bisackpt"));
   EXPECT_FALSE(std::filesystem::exists(shards + "/shard-0-of-2.bisacshard"));
@@ -213,7 +188,7 @@ TEST(ResumeTest, ACalibratedPsiIsStoredInTheCheckpointAndNotRecomputed) {
                                         "--checkpoint-every", "0.000001"};
   // Write 1 keeps the calibration (no trial yet), write 2 the first block;
   // killed in write 3.
-  const Finished k = KilledAtCheckpointWrite(3, cmd, dir.path());
+  const RunResult k = KilledInCheckpointWrite(3, cmd, dir.path());
   ASSERT_EQ(k.status, 128 + SIGKILL) << k.err;
   std::vector<std::string> resume = cmd;
   resume.push_back("--resume");
@@ -227,7 +202,7 @@ TEST(ResumeTest, ACalibratedPsiIsStoredInTheCheckpointAndNotRecomputed) {
 
   // Killed in write 1 (the calibration is all it would keep): nothing is
   // kept, and the resume calibrates afresh, to the same bits.
-  const Finished k1 = KilledAtCheckpointWrite(1, cmd, dir.path());
+  const RunResult k1 = KilledInCheckpointWrite(1, cmd, dir.path());
   ASSERT_EQ(k1.status, 128 + SIGKILL) << k1.err;
   const auto r1 = RunBisac(resume, dir.path());
   ASSERT_EQ(r1.status, 0) << r1.err;
