@@ -227,18 +227,7 @@ Checkpointer::Checkpointer(const CheckpointOptions& options, const PreparedCampa
   enabled_ = !options_.path.empty() && options_.every_s > 0.0;
   const Campaign& c = prepared.summary.campaign;
   trials_total_ = TrialsOfShard(prepared.points.size(), c.trials, spec);
-  header_.campaign_hash = CampaignHash(c);
-  header_.spec = spec;
-  header_.points = prepared.points.size();
-  header_.blocks_per_point = BlockCount(c.trials);
-  header_.schemes = c.schemes.size();
-  header_.psi = prepared.summary.psi;
-  header_.calibration = prepared.summary.calibration ? prepared.summary.calibration->ToJson()
-                                                     : prepared.summary.calibration_json;
-  header_.campaign = CampaignSource{"", c.source, c.trials, c.seed};
-  header_.bisac_version = BisacVersion();
-  header_.git_commit = GitCommit();
-  header_.threads = threads;
+  header_ = MakeShardHeader(prepared, CampaignSource{"", c.source, c.trials, c.seed}, spec, threads);
   header_.checkpoint = {{"kind", KindName(kind)},
                         {"campaign", campaign_as_given.ToJson()},
                         {"trials_done", 0},

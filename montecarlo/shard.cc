@@ -320,6 +320,24 @@ bool ShardHeader::FromJson(const nlohmann::json& j, ShardHeader* h, std::string*
   }
 }
 
+ShardHeader MakeShardHeader(const PreparedCampaign& prepared, const CampaignSource& src,
+                            const ShardSpec& spec, int threads) {
+  const CampaignSummary& s = prepared.summary;
+  ShardHeader h;
+  h.campaign_hash = CampaignHash(s.campaign);
+  h.spec = spec;
+  h.points = prepared.points.size();
+  h.blocks_per_point = BlockCount(s.campaign.trials);
+  h.schemes = s.campaign.schemes.size();
+  h.psi = s.psi;
+  h.calibration = s.calibration ? s.calibration->ToJson() : s.calibration_json;
+  h.campaign = src;
+  h.bisac_version = BisacVersion();
+  h.git_commit = GitCommit();
+  h.threads = threads;
+  return h;
+}
+
 bool PrepareFromHeader(const ShardHeader& h, PreparedCampaign* prepared, std::string* why) {
   Campaign c;
   if (!ParseCampaign(h.campaign.text, h.campaign.source, &c, why)) return false;
@@ -533,19 +551,7 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
                                      &prepared, &resumed, why);
   if (st != RunStatus::kOk) return st;
 
-  ShardHeader h;
-  h.campaign_hash = CampaignHash(prepared.summary.campaign);
-  h.spec = spec;
-  h.points = prepared.points.size();
-  h.blocks_per_point = blocks;
-  h.schemes = campaign.schemes.size();
-  h.psi = prepared.summary.psi;
-  h.calibration = prepared.summary.calibration ? prepared.summary.calibration->ToJson()
-                                               : nlohmann::json(nullptr);
-  h.campaign = src;
-  h.bisac_version = BisacVersion();
-  h.git_commit = GitCommit();
-  h.threads = options.threads;
+  const ShardHeader h = MakeShardHeader(prepared, src, spec, options.threads);
 
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

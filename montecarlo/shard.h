@@ -113,6 +113,12 @@ struct ShardHeader {
   static bool FromJson(const nlohmann::json& j, ShardHeader* h, std::string* why);
 };
 
+// The header of a prepared campaign's shard (or checkpoint): its hash, counts,
+// psi and calibration (run here, or stored by a checkpoint), the campaign
+// source and this bisac build.
+ShardHeader MakeShardHeader(const PreparedCampaign& prepared, const CampaignSource& src,
+                            const ShardSpec& spec, int threads);
+
 // Builds the prepared campaign (points, psi) of a shard header without
 // running anything; checks that the rebuilt campaign has the header's hash.
 bool PrepareFromHeader(const ShardHeader& h, PreparedCampaign* prepared, std::string* why);

@@ -210,6 +210,33 @@ TEST(ResumeTest, ACalibratedPsiIsStoredInTheCheckpointAndNotRecomputed) {
   ExpectSameOutputs(ReadOutputs(dir / "ref", false), ReadOutputs(dir / "out", false));
 }
 
+// A resumed shard records the stored calibration in its header, so the merge
+// says what a one-process run says about psi.
+TEST(ResumeTest, AResumedCalibratedShardMergesWithTheCalibration) {
+  ScratchDir dir("resume_cal_shard");
+  const std::string file = dir / "resumable_cal.toml";
+  WriteText(file, kResumableCalibrated);
+  const auto ref = RunBisac({"run", file, "--out", dir / "ref", "--quiet"}, dir.path());
+  ASSERT_EQ(ref.status, 0) << ref.err;
+  const std::vector<std::string> shard = {"run", file, "--shard", "0/1", "--out", dir / "shards",
+                                          "--quiet", "--checkpoint-every", "0.000001"};
+  ASSERT_EQ(KilledInCheckpointWrite(3, shard, dir.path()).status, 128 + SIGKILL);
+  std::vector<std::string> resume = shard;
+  resume.push_back("--resume");
+  const auto r = RunBisac(resume, dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(RecoveredTrials(r.err), 64) << r.err;
+  const auto m = RunBisac({"merge", dir / "shards", "--out", dir / "merged", "--quiet"}, dir.path());
+  ASSERT_EQ(m.status, 0) << m.err;
+  EXPECT_EQ(ReadText(dir / "merged/summary.csv"), ReadText(dir / "ref/summary.csv"));
+  EXPECT_EQ(ReadText(dir / "merged/trials.csv"), ReadText(dir / "ref/trials.csv"));
+  const auto want = nlohmann::json::parse(ReadText(dir / "ref/meta.json"));
+  const auto got = nlohmann::json::parse(ReadText(dir / "merged/meta.json"));
+  EXPECT_EQ(got["psi_source"], "calibrated");
+  EXPECT_EQ(got["calibration"], want["calibration"]);
+  EXPECT_EQ(got["histograms"], want["histograms"]);
+}
+
 TEST(ResumeTest, MpiResumeIsAUsageError) {
   ScratchDir dir("resume_mpi");
   WriteText(dir / "resumable.toml", kResumable);
