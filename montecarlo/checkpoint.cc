@@ -22,15 +22,6 @@ const char* KindName(CheckpointKind kind) {
   return kind == CheckpointKind::kFold ? "fold" : "blocks";
 }
 
-// Trials x points of a shard's (or, with one shard, the run's) blocks.
-std::uint64_t TrialsOfShard(std::uint64_t points, std::uint64_t trials, const ShardSpec& spec) {
-  std::uint64_t n = 0;
-  for (std::uint64_t b = 0; b < BlockCount(trials); ++b) {
-    if (spec.Has(b)) n += std::min(kTrialBlockSize, trials - b * kTrialBlockSize);
-  }
-  return n * points;
-}
-
 // Trials x points held by decoded checkpoint records.
 std::uint64_t TrialsInRecords(const std::vector<BlockPartial>& records, CheckpointKind kind,
                               std::uint64_t trials) {
@@ -211,7 +202,7 @@ RunStatus OpenCheckpointedRun(const Campaign& campaign, const ShardSpec& spec, C
   }
   const std::uint64_t n = TrialsInRecords(resumed->records, kind, campaign.trials);
   log(fmt::format("resuming from {}: recovered {} of {} trials (trials x points), psi {} {}",
-                  ck.path, n, TrialsOfShard(pc.points.size(), campaign.trials, spec), pc.summary.psi,
+                  ck.path, n, pc.points.size() * ShardTrials(campaign.trials, spec), pc.summary.psi,
                   campaign.calibrate_psi ? "as calibrated and stored (not recomputed)" : "as given"));
   resumed->found = true;
   *prepared = std::move(pc);
@@ -226,7 +217,7 @@ Checkpointer::Checkpointer(const CheckpointOptions& options, const PreparedCampa
     : options_(options), last_(std::chrono::steady_clock::now()) {
   enabled_ = !options_.path.empty() && options_.every_s > 0.0;
   const Campaign& c = prepared.summary.campaign;
-  trials_total_ = TrialsOfShard(prepared.points.size(), c.trials, spec);
+  trials_total_ = prepared.points.size() * ShardTrials(c.trials, spec);
   header_ = MakeShardHeader(prepared, CampaignSource{"", c.source, c.trials, c.seed}, spec, threads);
   header_.checkpoint = {{"kind", KindName(kind)},
                         {"campaign", campaign_as_given.ToJson()},
@@ -235,6 +226,16 @@ Checkpointer::Checkpointer(const CheckpointOptions& options, const PreparedCampa
   if (const char* k = std::getenv("BISAC_TEST_KILL_IN_CHECKPOINT")) kill_at_write_ = std::atoi(k);
   if (!enabled_) return;
   RemoveStaleTemporaries(options_.path);  // left by a writer that was killed
+}
+
+CheckpointReport Checkpointer::Report(bool resumed, std::uint64_t recovered) const {
+  CheckpointReport r;
+  r.path = options_.path;
+  r.resumed = resumed;
+  r.trials_recovered = resumed ? recovered : 0;
+  r.trials_kept = trials_kept_;
+  r.trials_total = trials_total_;
+  return r;
 }
 
 bool Checkpointer::Due() const {

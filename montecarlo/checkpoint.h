@@ -106,6 +106,8 @@ class Checkpointer {
   std::uint64_t trials_kept() const { return trials_kept_; }
   void set_trials_kept(std::uint64_t n) { trials_kept_ = n; }
   std::uint64_t trials_total() const { return trials_total_; }
+  // What the run did with its checkpoint (`recovered`: the trials resumed).
+  CheckpointReport Report(bool resumed, std::uint64_t recovered) const;
 
  private:
   CheckpointOptions options_;

@@ -414,13 +414,7 @@ RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
       folder.TrialsFolded() + (prepared.summary.calibration ? 1 : 0) > 0) {
     write();
   }
-  if (report != nullptr) {
-    report->path = options.checkpoint.path;
-    report->resumed = resumed.found;
-    report->trials_recovered = resumed.found ? recovered : 0;
-    report->trials_kept = checkpoint.trials_kept();
-    report->trials_total = checkpoint.trials_total();
-  }
+  if (report != nullptr) *report = checkpoint.Report(resumed.found, recovered);
   if (st != RunStatus::kOk) return st;
   CampaignSummary out;
   if (!folder.Finish(&out, why)) throw std::logic_error("RunCampaign: folder incomplete");

@@ -140,6 +140,14 @@ bool ParseShardSpec(std::string_view text, ShardSpec* spec, std::string* why) {
   return true;
 }
 
+std::uint64_t ShardTrials(std::uint64_t trials, const ShardSpec& spec) {
+  std::uint64_t n = 0;
+  for (std::uint64_t b = spec.index; b < BlockCount(trials); b += spec.count) {
+    n += std::min(kTrialBlockSize, trials - b * kTrialBlockSize);
+  }
+  return n;
+}
+
 std::string ShardFileName(const ShardSpec& spec) {
   return fmt::format("shard-{}-of-{}{}", spec.index, spec.count, kExtension);
 }
@@ -536,13 +544,9 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
   if (!campaign.IsValid(why)) return RunStatus::kInvalid;
   std::vector<SweepPoint> planned_points;
   if (!campaign.Points(&planned_points, why)) return RunStatus::kInvalid;
-  const std::uint64_t blocks = BlockCount(campaign.trials);
-  std::uint64_t mine = 0;
-  for (std::uint64_t b = 0; b < blocks; ++b) {
-    if (spec.Has(b)) mine += std::min(kTrialBlockSize, campaign.trials - b * kTrialBlockSize);
-  }
   ProgressMeter progress(options.progress,
-                         planned_points.size() * mine * campaign.schemes.size() +
+                         planned_points.size() * ShardTrials(campaign.trials, spec) *
+                                 campaign.schemes.size() +
                              (campaign.calibrate_psi ? campaign.calibration_trials : 0),
                          options.progress_every_s);
   PreparedCampaign prepared;
@@ -600,13 +604,7 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
       (!done.empty() || prepared.summary.calibration)) {
     write();
   }
-  if (report != nullptr) {
-    report->path = options.checkpoint.path;
-    report->resumed = resumed.found;
-    report->trials_recovered = recovered;
-    report->trials_kept = checkpoint.trials_kept();
-    report->trials_total = checkpoint.trials_total();
-  }
+  if (report != nullptr) *report = checkpoint.Report(resumed.found, recovered);
   if (st != RunStatus::kOk) {
     writer.Abandon();
     return st;

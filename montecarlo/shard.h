@@ -67,6 +67,8 @@ struct ShardSpec {
 };
 bool ParseShardSpec(std::string_view text, ShardSpec* spec, std::string* why);
 std::string ShardFileName(const ShardSpec& spec);  // shard-I-of-N.bisacshard
+// The trials of shard `spec`'s blocks at one point of `trials` trials.
+std::uint64_t ShardTrials(std::uint64_t trials, const ShardSpec& spec);
 
 // 16 hex digits. `campaign` must carry the psi used in its scenario.
 std::string CampaignHash(const Campaign& campaign);
