@@ -26,6 +26,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 
 COLUMN_IN = 3.5    # IEEE column width [in]
 PAGE_IN = 7.16     # IEEE page (two-column) width [in]
@@ -70,8 +71,16 @@ def figure(width="column", height_in=None, nrows=1, ncols=1, **kwargs):
         raise ValueError(f"figstyle.figure: width = {width!r}: must be 'column' or 'page'")
     w = WIDTHS_IN[width]
     h = height_in if height_in is not None else 0.75 * COLUMN_IN * nrows
-    kwargs.setdefault("squeeze", nrows * ncols == 1)
     return plt.subplots(nrows, ncols, figsize=(w, h), constrained_layout=True, **kwargs)
+
+
+def plain_log_labels(axis, minor=True):
+    """Labels a log axis as 0.2, 1, 10 (not 2x10^-1); minor ticks too if minor
+    (for an axis spanning under about 1.5 decades)."""
+    fmt = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
+    axis.set_major_formatter(fmt)
+    if minor:
+        axis.set_minor_formatter(fmt)
 
 
 def run_meta(run_dir):

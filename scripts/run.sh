@@ -6,7 +6,10 @@
 #   results/paper/      the paper campaign: psi calibration, 1000 trials x 5
 #                       schemes x 7 gamma_c points (bisac run paper.toml), and
 #                       the SCA convergence data of Fig. 2 (bisac convergence)
-#   results/figures/, results/tables.md, results/tables/   (results/plot.py)
+#   results/consistency/  per-slot NEES of every scheme, tracker = ekf and iekf
+#                       (bisac run consistency.toml)
+#   results/figures/, results/tables.md, results/tables/   (results/plot.py;
+#                       results/README.md lists every file)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -28,6 +31,9 @@ echo "== the paper campaign (montecarlo/campaigns/paper.toml)"
 "$BISAC" run montecarlo/campaigns/paper.toml --out results/paper
 "$BISAC" convergence --pt-dbm 30,35,40,45 --slot 2 --seed 1 --out results/paper/convergence.csv
 
+echo "== filter consistency, EKF against IEKF (montecarlo/campaigns/consistency.toml)"
+"$BISAC" run montecarlo/campaigns/consistency.toml --out results/consistency
+
 echo "== figures and tables"
 PY=$(bash scripts/find_python.sh)
-"$PY" results/plot.py --run results/paper --out results
+"$PY" results/plot.py --run results/paper --consistency results/consistency --out results
