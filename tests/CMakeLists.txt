@@ -51,3 +51,12 @@ bisac_add_test(cli_bad_input_test)
 add_dependencies(cli_bad_input_test bisac)  # runs the binary
 bisac_add_test(faults_test)
 add_dependencies(faults_test bisac)  # runs the binary
+# Paper-ready outputs (issue 16): results/tables/*.tex against their CSVs and
+# results/figures/*.pdf (size, embedded fonts, metadata); Python standard
+# library only, compiles nothing. Debian's python3 first (scripts/find_python.sh).
+find_program(BISAC_TEST_PYTHON3 NAMES python3 HINTS /usr/bin)
+if(BISAC_TEST_PYTHON3)
+  add_test(NAME results_outputs_test
+           COMMAND ${BISAC_TEST_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/results_outputs_test.py -v
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
