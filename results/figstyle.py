@@ -20,6 +20,7 @@ FONT_PT at print size.
 
 import json
 import os
+import sys
 import warnings
 
 import matplotlib
@@ -107,7 +108,7 @@ def pdf_metadata(name, meta, title=None):
         "Subject": desc,
         "Keywords": f"bisac; commit={meta['commit']}; seed={meta['seed']}; "
                     f"trials={meta['trials']}",
-        "Creator": "bisac results/" + meta.get("script", "plot.py"),
+        "Creator": "bisac results/" + os.path.basename(sys.argv[0] or "python"),
         "CreationDate": None,  # no timestamp: the same data give the same bytes
         # Custom keys of the information dictionary (PDF 1.7, section 14.3.3).
         "BisacCommit": str(meta["commit"]),

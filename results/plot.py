@@ -36,13 +36,15 @@ LABELS = {
 }
 
 
-# The non-robust ablation coincides with the robust scheme wherever the SNR
-# constraint is inactive: dashed, so both stay visible.
+# One colour per scheme in every figure. The non-robust ablation coincides
+# with the robust scheme wherever the SNR constraint is inactive: dashed, so
+# both stay visible.
+COLORS = {s: f"C{i}" for i, s in enumerate(SCHEMES)}
 STYLE = {"non_robust": {"ls": "--", "marker": "x"}}
 
 
 def style(scheme):
-    return STYLE.get(scheme, {"marker": "."})
+    return {"color": COLORS[scheme], **STYLE.get(scheme, {"marker": "."})}
 
 
 def read_csv(path):
@@ -76,7 +78,7 @@ def fig2_convergence(run, meta, out):
     ax.set_xlabel("SCA iteration $k$")
     ax.set_ylabel("CRB at $\\hat u[n|n-1]$ [m$^2$]")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="upper right", ncol=2)
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2)
     figstyle.save(fig, "fig2_convergence", meta, out,
                   "Fig. 2: SCA convergence (maneuverable, slot 2)")
 
@@ -211,6 +213,7 @@ def fig_outage(summary, meta, out):
         se = [num(r["outage_se"]) for r in rows]
         ax.errorbar(g, o, yerr=[1.96 * s for s in se], capsize=2, label=LABELS[scheme],
                     **style(scheme))
+    ax.set_xticks(g)
     ax.set_xlabel("$\\gamma_c$ [dB]")
     ax.set_ylabel("outage P($\\gamma < \\gamma_c$), slots 2..$N$")
     ax.grid(True, alpha=0.3)
@@ -221,14 +224,16 @@ def fig_outage(summary, meta, out):
 
 def fig_coverage(summary, meta, psi, p, out):
     fig, ax = figstyle.figure(height_in=2.5)
+    lowest = 1.0
     for scheme in ["maneuverable", "semi_dynamic_f1", "semi_dynamic_f2", "static"]:
         rows = [r for r in slot_rows(summary, scheme, "25") if int(r["slot"]) >= 2]
-        ax.plot([int(r["slot"]) for r in rows], [num(r["coverage"]) for r in rows], ".-",
-                label=LABELS[scheme])
+        cov = [num(r["coverage"]) for r in rows]
+        lowest = min([lowest] + cov)
+        ax.plot([int(r["slot"]) for r in rows], cov, label=LABELS[scheme], **style(scheme))
     ax.axhline(p, color="gray", ls=":", label=f"$p$ = {p}")
     ax.set_xlabel("slot $n$")
     ax.set_ylabel("P($|\\Delta h| \\leq \\epsilon$)")
-    ax.set_ylim(0.8, 1.01)
+    ax.set_ylim(min(0.8, lowest - 0.02), 1.01)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="lower right", ncol=2)
     figstyle.save(fig, "coverage", meta, out,

@@ -116,10 +116,12 @@ def fig_consistency(summary, meta, schemes, labels, style, out):
 
 
 def anees_table(summary, schemes):
+    measured = max(int(r["slot"]) for r in summary if r["slot"] != "all") - 1
     cols = [Column("scheme", "scheme", ["scheme"], kind="text")]
     for tracker, name in TRACKERS:
         cols += [Column(f"ANEES {name}", f"ANEES {name}", [f"nees_mean_{tracker}"]),
-                 Column(f"slots in band {name}", f"slots in band {name}",
+                 Column(f"slots in band {name} (of {measured})",
+                        f"in band {name} (of {measured})",
                         [f"slots_in_band_{tracker}"], kind="int"),
                  Column(f"RMSE {name} [m]", f"RMSE {name} [m]", [f"rmse_pos_{tracker}_m"]),
                  Column(f"diverged trials {name}", f"diverged {name}",
