@@ -17,13 +17,13 @@ python3-matplotlib (scripts/find_python.sh finds it).
 """
 
 import argparse
-import csv
 import math
 import os
 import sys
 
 import figstyle
 import plot_consistency
+from campaign_data import read_csv, read_json, scheme_of
 from table import Column, Table, to_float as num
 
 SCHEMES = ["static", "semi_dynamic_f1", "semi_dynamic_f2", "maneuverable", "non_robust"]
@@ -45,17 +45,6 @@ STYLE = {"non_robust": {"ls": "--", "marker": "x"}}
 
 def style(scheme):
     return {"color": COLORS[scheme], **STYLE.get(scheme, {"marker": "."})}
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
-
-
-def scheme_of(row):
-    if row["scheme"] == "semi_dynamic":
-        return "semi_dynamic_" + row["fixed"]
-    return row["scheme"]
 
 
 def gamma_key(value):
@@ -405,7 +394,7 @@ def main():
     summary = read_csv(os.path.join(args.run, "summary.csv"))
     traj = read_csv(os.path.join(args.run, "trajectories.csv"))
     meta = figstyle.run_meta(args.run)
-    raw = plot_consistency.read_json(meta["source"])
+    raw = read_json(meta["source"])
     plot_consistency.check_bands(summary)  # the tables' ANEES bands are the chi-square ones
     figs = os.path.join(args.out, "figures")
     scen = raw.get("campaign", {}).get("scenario", {})

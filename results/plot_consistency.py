@@ -19,12 +19,11 @@ ANEES rows of the tables, N = trials x (num_slots - 1)).
 """
 
 import argparse
-import csv
-import json
 import math
 import os
 
 import figstyle
+from campaign_data import read_csv, scheme_of
 from table import Column, Table, to_float as num
 
 STATE_DIM = 4  # [x, y, vx, vy]
@@ -48,20 +47,6 @@ except ImportError:  # Wilson-Hilferty, as montecarlo/statistics.cc
 def nees_band95(n, dim=STATE_DIM):
     """95 % interval of the mean of n chi-square(dim) NEES values."""
     return (chi2_quantile(0.025, dim * n) / n, chi2_quantile(0.975, dim * n) / n)
-
-
-def read_json(path):
-    with open(path) as f:
-        return json.load(f)
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
-
-
-def scheme_of(row):
-    return "semi_dynamic_" + row["fixed"] if row["scheme"] == "semi_dynamic" else row["scheme"]
 
 
 def check_bands(summary):
