@@ -39,8 +39,14 @@ endif()
 # The bisac version for shard files' campaign hash (issue 7).
 set_source_files_properties(shard.cc PROPERTIES
   COMPILE_DEFINITIONS "BISAC_VERSION=\"${PROJECT_VERSION}\"")
+# build_info.cc: the version, the commit and glog's version (glog's headers
+# carry none; Ceres' package config found glog and set glog_VERSION).
+set(BISAC_GLOG_VERSION "${glog_VERSION}")
+if(BISAC_GLOG_VERSION STREQUAL "")
+  set(BISAC_GLOG_VERSION "unknown")
+endif()
 set_source_files_properties(build_info.cc PROPERTIES
-  COMPILE_DEFINITIONS "BISAC_GIT_COMMIT=\"${BISAC_GIT_COMMIT}\"")
+  COMPILE_DEFINITIONS "BISAC_GIT_COMMIT=\"${BISAC_GIT_COMMIT}\";BISAC_VERSION=\"${PROJECT_VERSION}\";BISAC_GLOG_VERSION=\"${BISAC_GLOG_VERSION}\"")
 
 # MPI (issue 7): `mpirun -n K bisac run CAMPAIGN.toml --mpi`. Optional:
 # needs an MPI (Debian: libopenmpi-dev).

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -19,6 +20,7 @@
 
 #include "core/episode.h"
 #include "montecarlo/atomic_file.h"
+#include "montecarlo/build_info.h"
 #include "montecarlo/campaign.h"
 #include "montecarlo/cluster_command.h"
 #include "montecarlo/episode_command.h"
@@ -74,6 +76,14 @@ const CLI::Validator kNonNegativeInteger(
     },
     "INT>=0");
 
+// The footer of a subcommand's --help (issue 14): "Example:" and commands that
+// work as written from the source tree (tests/help_examples_test.cc runs them).
+std::string Example(std::initializer_list<const char*> commands) {
+  std::string text = "Example:";
+  for (const char* c : commands) text += std::string("\n  ") + c;
+  return text;
+}
+
 int Usage(const std::string& cmd, const std::string& message) {
   std::cerr << "bisac " << cmd << ": error: " << message << "\n";
   return kUsageError;
@@ -128,11 +138,14 @@ struct ScenarioArgs {
 int main(int argc, char** argv) {
   CLI::App app{"bisac: Monte Carlo harness for an airborne maneuverable bi-static ISAC system"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", bisac::VersionText());  // version, commit, libraries (issue 14)
+  app.footer(Example({"bisac eval --u 100,100 --q1 140,100 --q2 120,200"}));
 
   // --- eval ---
   bisac::EvalArgs eval_args;  // montecarlo/eval_command.h (in-process, fuzzed)
   CLI::App* eval = app.add_subcommand("eval", "CRB, FIM, SNR and robust-SNR radius at one geometry (JSON)");
   bisac::AddEvalOptions(eval, &eval_args);
+  eval->footer(Example({"bisac eval --u 100,100 --q1 140,100 --q2 120,200 --gamma-c-db 25"}));
 
   // --- episode ---
   ScenarioArgs episode_args;
@@ -146,6 +159,7 @@ int main(int argc, char** argv) {
   episode->add_option("--trial", trial, "trial index >= 0 within the seed")->check(kNonNegativeInteger);
   episode->add_option("--trace", trace_path, "output CSV, one row per slot")->required();
   episode_args.Add(episode, /*with_pt=*/true);
+  episode->footer(Example({"bisac episode --scheme semi_dynamic --fixed f2 --seed 1 --trace f2.csv"}));
 
   // --- convergence ---
   ScenarioArgs conv_args;
@@ -160,6 +174,7 @@ int main(int argc, char** argv) {
   conv->add_option("--seed", conv_seed, "campaign seed >= 0 (trial 0)")->check(kNonNegativeInteger);
   conv->add_option("--out", conv_out, "output CSV")->required();
   conv_args.Add(conv, /*with_pt=*/false);
+  conv->footer(Example({"bisac convergence --pt-dbm 30,35,40,45 --slot 2 --seed 1 --out convergence.csv"}));
 
   // --- run ---
   std::string campaign_path, out_dir;
@@ -181,6 +196,7 @@ int main(int argc, char** argv) {
   bool run_mpi = false;
   run->add_option("--shard", run_shard, "I/N: run only blocks b with b mod N == I; write DIR/shard-I-of-N.bisacshard (see `bisac merge`)");
   run->add_flag("--mpi", run_mpi, "spread the blocks over the MPI ranks (under mpirun; needs a BISAC_WITH_MPI build)");
+  run->footer(Example({"bisac run montecarlo/campaigns/smoke.toml --trials 16 --out smoke"}));
 
   // --- merge ---
   std::vector<std::string> merge_inputs;
@@ -190,6 +206,9 @@ int main(int argc, char** argv) {
   merge->add_option("inputs", merge_inputs, "shard files, or folders of *.bisacshard files")->required();
   merge->add_option("--out", merge_out, "output folder (default: the campaign's output)");
   merge->add_flag("--quiet", merge_quiet, "no summary line on stderr");
+  merge->footer(Example({"bisac run montecarlo/campaigns/smoke.toml --trials 128 --shard 0/2 --out shards",
+                         "bisac run montecarlo/campaigns/smoke.toml --trials 128 --shard 1/2 --out shards",
+                         "bisac merge shards --out smoke"}));
 
   // --- calibrate-psi ---
   ScenarioArgs cal_args;
@@ -209,12 +228,15 @@ int main(int argc, char** argv) {
   calibrate->add_option("--progress-every", cal_progress_s,
                         "S: a progress line every S seconds even when stderr is not a terminal (job logs)");
   cal_args.Add(calibrate, /*with_pt=*/true);
+  calibrate->footer(Example({"bisac calibrate-psi --trials 100 --seed 2"}));
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::string sub = "command";

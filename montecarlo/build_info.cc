@@ -1,15 +1,27 @@
 #include "montecarlo/build_info.h"
 
 #include <Eigen/Core>
+#include <CLI/Version.hpp>
 #include <ceres/version.h>
 #include <fmt/format.h>
 #include <toml++/toml.h>
+#ifdef BISAC_WITH_MPI
+#include <mpi.h>
+#endif
 
+#ifndef BISAC_VERSION
+#define BISAC_VERSION "unknown"
+#endif
 #ifndef BISAC_GIT_COMMIT
 #define BISAC_GIT_COMMIT "unknown"
 #endif
+#ifndef BISAC_GLOG_VERSION  // glog's headers carry no version; CMake passes glog_VERSION
+#define BISAC_GLOG_VERSION "unknown"
+#endif
 
 namespace bisac {
+
+std::string ProjectVersion() { return BISAC_VERSION; }
 
 std::string GitCommit() { return BISAC_GIT_COMMIT; }
 
@@ -23,11 +35,31 @@ nlohmann::json LibraryVersions() {
                          FMT_VERSION % 100);
   j["nlohmann_json"] = fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR,
                                    NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH);
+  j["cli11"] = CLI11_VERSION;
+  j["glog"] = BISAC_GLOG_VERSION;
 #ifdef _OPENMP
   j["openmp"] = std::to_string(_OPENMP);
 #endif
+#ifdef BISAC_WITH_MPI
+#ifdef OMPI_MAJOR_VERSION
+  j["mpi"] = fmt::format("MPI {}.{}, Open MPI {}.{}.{}", MPI_VERSION, MPI_SUBVERSION,
+                         OMPI_MAJOR_VERSION, OMPI_MINOR_VERSION, OMPI_RELEASE_VERSION);
+#else
+  j["mpi"] = fmt::format("MPI {}.{}", MPI_VERSION, MPI_SUBVERSION);
+#endif
+#endif
   j["compiler"] = __VERSION__;
   return j;
+}
+
+std::string VersionText() {
+  std::string text = fmt::format("bisac {}\ngit commit {}\n", ProjectVersion(), GitCommit());
+  const nlohmann::json versions = LibraryVersions();  // kept alive over the loop
+  for (const auto& [name, version] : versions.items()) {
+    text += fmt::format("{} {}\n", name, version.get<std::string>());
+  }
+  text += "random123 (header-only; its headers carry no version)";
+  return text;
 }
 
 }  // namespace bisac

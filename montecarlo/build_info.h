@@ -1,5 +1,6 @@
-// What built this binary: the git commit (taken by CMake at configure time)
-// and the versions of the libraries, read from their headers.
+// What built this binary: the project version and the git commit (taken by
+// CMake at configure time) and the versions of the libraries, read from their
+// headers (meta.json's "versions", `bisac --version`).
 #ifndef BISAC_MONTECARLO_BUILD_INFO_H_
 #define BISAC_MONTECARLO_BUILD_INFO_H_
 
@@ -9,13 +10,27 @@
 
 namespace bisac {
 
+// The project version of CMakeLists.txt's project() (e.g. "0.1.0").
+std::string ProjectVersion();
+
 // `git rev-parse HEAD` of the source tree at configure time; "unknown" when
 // the tree is not a git checkout.
 std::string GitCommit();
 
 // {"eigen": "3.4.0", "ceres": "2.1.0", "tomlplusplus": "3.3.0", "fmt": "9.1.0",
-//  "nlohmann_json": "3.11.2", "openmp": "201511", "compiler": "..."}.
+//  "nlohmann_json": "3.11.2", "cli11": "2.1.2", "glog": "0.6.0", "openmp": "201511",
+//  "mpi": "MPI 3.1, Open MPI 4.1.4" (BISAC_WITH_MPI builds only), "compiler": "..."}.
+// Random123 has no version macro in its headers, so it is not listed.
 nlohmann::json LibraryVersions();
+
+// What `bisac --version` prints, one item per line:
+//   bisac 0.1.0
+//   git commit 0123abc...
+//   eigen 3.4.0
+//   ... (every entry of LibraryVersions(), in its key order)
+//   random123 (header-only; its headers carry no version)
+// with no newline after the last line (CLI11's --version adds one).
+std::string VersionText();
 
 }  // namespace bisac
 
