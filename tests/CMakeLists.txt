@@ -51,3 +51,34 @@ bisac_add_test(cli_bad_input_test)
 add_dependencies(cli_bad_input_test bisac)  # runs the binary
 bisac_add_test(faults_test)
 add_dependencies(faults_test bisac)  # runs the binary
+# The command line's --version and every subcommand's --help example (issue 14).
+bisac_add_test(cli_help_test)
+target_link_libraries(cli_help_test PRIVATE CLI11::CLI11)  # CLI11_VERSION, the reference
+set(BISAC_TEST_GLOG_VERSION "${glog_VERSION}")
+if(BISAC_TEST_GLOG_VERSION STREQUAL "")
+  set(BISAC_TEST_GLOG_VERSION "unknown")
+endif()
+target_compile_definitions(cli_help_test PRIVATE BISAC_EXPECTED_VERSION="${PROJECT_VERSION}"
+                                                 BISAC_EXPECTED_GLOG_VERSION="${BISAC_TEST_GLOG_VERSION}")
+add_dependencies(cli_help_test bisac)  # runs the binary
+# Docs (issue 14): every ```sh block of README.md and docs/*.md runs with the build's bisac
+# (docs/README.md states the rule). Python: Debian's /usr/bin/python3 first, as
+# scripts/find_python.sh picks it; any python3 will do (the test needs no module).
+find_program(BISAC_DOCS_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(BISAC_DOCS_PYTHON NAMES python3)
+if(BISAC_DOCS_PYTHON)
+  # One ctest test per page (a page that does not exist yet is skipped, status 77), and one for
+  # every page added later that is not in this list.
+  set(BISAC_DOCS_PAGES README.md docs/README.md docs/model.md docs/campaigns.md
+      docs/reliability.md docs/clusters.md docs/cli.md docs/optimizer.md docs/performance.md
+      docs/extending.md docs/python.md docs/cmake.md docs/checkpoints.md)
+  set(BISAC_DOCS_TEST ${BISAC_DOCS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands_test.py
+      --source ${PROJECT_SOURCE_DIR} --bisac $<TARGET_FILE:bisac>)
+  foreach(page IN LISTS BISAC_DOCS_PAGES)
+    string(REGEX REPLACE "[/.]" "_" name "${page}")
+    add_test(NAME docs_commands.${name} COMMAND ${BISAC_DOCS_TEST} --page ${page})
+    set_tests_properties(docs_commands.${name} PROPERTIES SKIP_RETURN_CODE 77 LABELS docs)
+  endforeach()
+  add_test(NAME docs_commands.unlisted COMMAND ${BISAC_DOCS_TEST} --unlisted ${BISAC_DOCS_PAGES})
+  set_tests_properties(docs_commands.unlisted PROPERTIES SKIP_RETURN_CODE 77 LABELS docs)
+endif()
