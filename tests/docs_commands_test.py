@@ -20,6 +20,9 @@ and docs/*.md:
   reported as skipped;
 - on README.md, the test command shown is exactly the one .ci/run calls, and the main command
   `bash scripts/run.sh` is shown.
+- every relative link points at a file of the tree, and a link with a #fragment into a page at
+  one of its headings (GitHub's anchors); a link to a page of --pending (a page another change
+  adds) that does not exist yet is reported, not failed.
 
 Exit status: 0 pass, 1 fail, 77 skipped (the page does not exist yet).
 """
@@ -174,8 +177,11 @@ def check_run_by(page, block, root, failures):
 
 
 def find_python_module(build_dir):
-    hits = glob.glob(os.path.join(build_dir, "**", "bisac*.so"), recursive=True)
-    return os.path.dirname(hits[0]) if hits else None
+    hits = sorted(glob.glob(os.path.join(build_dir, "**", "*bisac*.cpython-*.so"), recursive=True))
+    if not hits:
+        return None
+    d = os.path.dirname(hits[0])
+    return os.path.dirname(d) if os.path.basename(d) == "bisac" else d  # a package or a module
 
 
 def run_python_block(page, block, root, env, module_dir, failures):
@@ -201,7 +207,50 @@ def check_readme_commands(text, root, failures):
         failures.append("README.md: the main command `bash scripts/run.sh` is not shown as a line")
 
 
-def check_page(page, source, bisac, build_dir, timeout_s):
+LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)\)")
+
+
+def github_anchor(heading):
+    """The anchor GitHub gives a Markdown heading."""
+    h = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return h.replace(" ", "-")
+
+
+def anchors_of(path):
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    in_fence, out = False, set()
+    for line in text.split("\n"):
+        if FENCE.match(line):
+            in_fence = not in_fence
+        elif not in_fence and line.startswith("#"):
+            out.add(github_anchor(line.lstrip("#")))
+    return out
+
+
+def check_links(page, text, source, pending, failures):
+    in_fence = False
+    for n, line in enumerate(text.split("\n"), start=1):
+        if FENCE.match(line):
+            in_fence = not in_fence
+        if in_fence:
+            continue
+        for target in LINK.findall(line):
+            if re.match(r"^[a-z]+:", target):
+                continue  # https:, mailto:
+            file_part, _, fragment = target.partition("#")
+            rel = os.path.normpath(os.path.join(os.path.dirname(page), file_part)) if file_part else page
+            path = os.path.join(source, rel)
+            if not os.path.exists(path):
+                if rel in pending:
+                    print(f"{page}:{n}: links {rel}, which another change adds (not here yet)")
+                else:
+                    failures.append(f"{page}:{n}: links {target}: {rel} does not exist")
+            elif fragment and rel.endswith(".md") and fragment not in anchors_of(path):
+                failures.append(f"{page}:{n}: links {target}: {rel} has no heading #{fragment}")
+
+
+def check_page(page, source, bisac, build_dir, timeout_s, pending):
     path = os.path.join(source, page)
     if not os.path.isfile(path):
         print(f"{page}: does not exist yet; skipped")
@@ -214,6 +263,7 @@ def check_page(page, source, bisac, build_dir, timeout_s):
     try:
         if page == "README.md":
             check_readme_commands(text, root, failures)
+        check_links(page, text, source, pending, failures)
         for block in parse_blocks(text):
             if block.lang in UNTAGGED_OR_HIDDEN:
                 failures.append(f"{page}:{block.start_line - 1}: a ```{block.lang} fence: tag commands "
@@ -234,6 +284,8 @@ def main():
     ap.add_argument("--source", required=True, help="the source tree (repository root)")
     ap.add_argument("--bisac", required=True, help="the build's bisac binary")
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per command")
+    ap.add_argument("--pending", nargs="*", default=[], help="pages other changes add: a link to one "
+                    "that does not exist yet is reported, not failed")
     group = ap.add_mutually_exclusive_group(required=True)
     group.add_argument("--page", help="one page, relative to the source tree")
     group.add_argument("--unlisted", nargs="*", help="every README.md / docs/*.md page not listed")
@@ -248,7 +300,7 @@ def main():
         pages = [p for p in every if p not in set(a.unlisted)]
     failures, checked = [], 0
     for page in pages:
-        f = check_page(page, source, bisac, build_dir, a.timeout)
+        f = check_page(page, source, bisac, build_dir, a.timeout, set(a.pending))
         if f is not None:
             checked += 1
             failures += f
