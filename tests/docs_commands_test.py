@@ -20,6 +20,7 @@ and docs/*.md:
   reported as skipped;
 - on README.md, the test command shown is exactly the one .ci/run calls, and the main command
   `bash scripts/run.sh` is shown.
+- no page points at ../shared or SPEC.md (users have neither; docs/model.md is the model);
 - every relative link points at a file of the tree, and a link with a #fragment into a page at
   one of its headings (GitHub's anchors); a link to a page of --pending (a page another change
   adds) that does not exist yet is reported, not failed.
@@ -264,6 +265,9 @@ def check_page(page, source, bisac, build_dir, timeout_s, pending):
         if page == "README.md":
             check_readme_commands(text, root, failures)
         check_links(page, text, source, pending, failures)
+        for n, line in enumerate(text.split("\n"), start=1):
+            if "../shared" in line or "SPEC.md" in line:  # users have no shared/ folder
+                failures.append(f"{page}:{n}: points at the model contract's source; link docs/model.md")
         for block in parse_blocks(text):
             if block.lang in UNTAGGED_OR_HIDDEN:
                 failures.append(f"{page}:{block.start_line - 1}: a ```{block.lang} fence: tag commands "
