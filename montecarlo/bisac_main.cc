@@ -7,6 +7,8 @@
 //   merge     the shard files of `run --shard I/N` -> the files of `run` (issue 7;
 //             `run --mpi` under mpirun: montecarlo/cluster_command.h)
 // Bad arguments print one line naming the argument and exit with status 2.
+// `bisac --version` prints the version, commit and library versions; every --help ends with an
+// example (issue 14).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -77,7 +79,7 @@ const CLI::Validator kNonNegativeInteger(
     "INT>=0");
 
 // The footer of a subcommand's --help (issue 14): "Example:" and commands that
-// work as written from the source tree (tests/help_examples_test.cc runs them).
+// work as written from the source tree (tests/cli_help_test.cc runs them).
 std::string Example(std::initializer_list<const char*> commands) {
   std::string text = "Example:";
   for (const char* c : commands) text += std::string("\n  ") + c;
