@@ -198,7 +198,11 @@ def run_python_block(page, block, root, env, module_dir, failures):
 
 
 def check_readme_commands(text, root, failures):
-    with open(os.path.join(root, ".ci", "run"), encoding="utf-8") as f:
+    ci_path = os.path.join(root, ".ci", "run")
+    if not os.path.isfile(ci_path):
+        failures.append("README.md: .ci/run, which must call the README's test command, is missing")
+        return
+    with open(ci_path, encoding="utf-8") as f:
         ci = [l.strip() for l in f if l.strip() and not l.startswith("#") and not l.startswith("set ")]
     test_cmd = ci[-1] if ci else ""
     shown = [l.strip().split("#")[0].strip() for l in text.split("\n")]
