@@ -58,6 +58,8 @@ bool SyncParentDirectory(const std::string& path, std::string* why) {
   if (fd < 0 || ::fsync(fd) != 0) {
     const int err = errno;
     if (fd >= 0) ::close(fd);
+    // Some file systems cannot sync a folder (EINVAL); the rename is done.
+    if (fd >= 0 && (err == EINVAL || err == ENOTSUP)) return true;
     if (why != nullptr) *why = "cannot sync the folder " + dir + ": " + std::strerror(err);
     return false;
   }

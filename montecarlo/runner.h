@@ -15,6 +15,10 @@
 // and SummaryFolder (the fold of block partials in block order and the
 // summary). RunCampaign is the three in one process; montecarlo/shard.h and
 // montecarlo/mpi_runner.h are the others.
+//
+// Issue 15: the fold's state after any block is exact and can be kept
+// (SummaryFolder::Snapshot) and continued (Restore, RunCampaignBlocks from a
+// BlockPosition): checkpoints and --resume, montecarlo/checkpoint.h.
 #ifndef BISAC_MONTECARLO_RUNNER_H_
 #define BISAC_MONTECARLO_RUNNER_H_
 

@@ -1,7 +1,8 @@
 // SIGINT / SIGTERM handling for long runs (issue 4): the handlers only store
 // the signal number in a lock-free std::atomic<int>; the runner checks it
-// between trials, stops within about one trial's time, writes nothing, and the
-// command exits 128 + signal (130 for SIGINT, 143 for SIGTERM).
+// between trials, stops within about one trial's time, writes no result (only
+// its checkpoint, issue 15: montecarlo/checkpoint.h), and the command exits
+// 128 + signal (130 for SIGINT, 143 for SIGTERM).
 #ifndef BISAC_MONTECARLO_SIGNALS_H_
 #define BISAC_MONTECARLO_SIGNALS_H_
 
