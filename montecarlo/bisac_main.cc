@@ -321,13 +321,6 @@ int main(int argc, char** argv) {
       return Usage("run", fmt::format("--checkpoint-every = {}: must be a finite number of seconds >= 0 "
                                       "(0: no checkpoint)", run_checkpoint_s));
     }
-    if (run_mpi && run_resume) {
-      return Usage("run", "--resume: an --mpi run keeps no checkpoint; for a cluster run that survives "
-                          "being killed use --shard I/N (with --resume) and `bisac merge`");
-    }
-    if (run_mpi && run->count("--checkpoint-every") > 0) {
-      std::cerr << "bisac run: --checkpoint-every is ignored with --mpi (an --mpi run keeps no checkpoint)\n";
-    }
     if (!run_shard.empty() || run_mpi) {
       bisac::ClusterRunArgs cargs;
       cargs.campaign_path = campaign_path;
@@ -377,6 +370,7 @@ int main(int argc, char** argv) {
     options.checkpoint.every_s = run_checkpoint_s;
     options.checkpoint.resume = run_resume;
     options.checkpoint.log = [](const std::string& m) { std::cerr << "bisac run: " << m << "\n"; };
+    options.checkpoint.resume_command = bisac::ResumeCommand(argc, argv);
     bisac::CampaignSummary summary;
     bisac::CheckpointReport checkpoint;
     bisac::RunStatus status;
@@ -391,7 +385,7 @@ int main(int argc, char** argv) {
     }
     if (status == bisac::RunStatus::kInterrupted || bisac::InterruptSignal() != 0) {
       return Interrupted("run", "stopped; no results written to " + dir + "; " +
-                                    bisac::InterruptedCheckpointNote(checkpoint, bisac::ResumeCommand(argc, argv)));
+                                    bisac::InterruptedCheckpointNote(checkpoint, options.checkpoint.resume_command));
     }
     if (!bisac::WriteCampaignOutputs(dir, summary, &why)) {
       std::cerr << "bisac run: error: " << why << "\n";

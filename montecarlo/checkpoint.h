@@ -13,6 +13,8 @@
 //                          point: its running total after its first k blocks
 //                          (block = k), traces and per-trial rows; a few
 //                          tens of kB per point whatever the trial count.
+//                          `bisac run --mpi`: rank 0 writes the same file (it
+//                          folds every rank's blocks); either resumes the other.
 //   `bisac run --shard I/N` DIR/shard-I-of-N.bisackpt: every block partial the
 //                          shard has finished (block = its index), because
 //                          the merge needs them apart (montecarlo/shard.h);

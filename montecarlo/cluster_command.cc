@@ -65,13 +65,14 @@ int ClusterRunCommand(const ClusterRunArgs& args, const Campaign& loaded) {
   options.progress_every_s = args.quiet ? 0.0 : args.progress_every_s;
   options.stop = &InterruptFlag();
 
+  options.checkpoint.every_s = args.checkpoint_every_s;
+  options.checkpoint.resume = args.resume;
+  options.checkpoint.log = [](const std::string& m) { std::cerr << "bisac run: " << m << "\n"; };
+  options.checkpoint.resume_command = args.resume_command;
   if (!args.shard.empty()) {
     ShardSpec spec;
     if (!ParseShardSpec(args.shard, &spec, &why)) return Usage("run", why);
     options.checkpoint.path = args.dir + "/" + CheckpointFileName(spec, true);
-    options.checkpoint.every_s = args.checkpoint_every_s;
-    options.checkpoint.resume = args.resume;
-    options.checkpoint.log = [](const std::string& m) { std::cerr << "bisac run: " << m << "\n"; };
     std::string path;
     RunStatus st;
     CheckpointReport report;
@@ -93,6 +94,8 @@ int ClusterRunCommand(const ClusterRunArgs& args, const Campaign& loaded) {
     return 0;
   }
 #ifdef BISAC_WITH_MPI
+  // Rank 0 keeps the checkpoint of `bisac run` (issue 15): either resumes the other.
+  options.checkpoint.path = args.dir + "/" + CheckpointFileName({}, false);
   return MpiRunCommand(src, campaign, options, args.dir, args.quiet);
 #else
   return Usage("run", "--mpi: this bisac was built without MPI (configure with -DBISAC_WITH_MPI=ON)");

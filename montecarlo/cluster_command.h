@@ -24,7 +24,8 @@ struct ClusterRunArgs {
   int threads = 2;
   bool quiet = false;
   double progress_every_s = 0.0;        // --progress-every, validated
-  // Checkpoints (issue 15): --shard only; an --mpi run keeps none.
+  // Checkpoints (issue 15): DIR/shard-I-of-N.bisackpt, or for --mpi rank 0's
+  // DIR/checkpoint.bisackpt (the one of `bisac run`).
   double checkpoint_every_s = 30.0;     // --checkpoint-every, validated
   bool resume = false;                  // --resume
   std::string resume_command;           // printed when interrupted

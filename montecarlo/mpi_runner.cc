@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "montecarlo/checkpoint.h"
 #include "montecarlo/progress.h"
 #include "montecarlo/signals.h"
 #include "montecarlo/summary_writer.h"
@@ -64,14 +65,20 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
                              (campaign.calibrate_psi ? campaign.calibration_trials : 0),
                          options.progress_every_s);
 
+  // Every rank opens the run the same way (a resumed checkpoint is read by
+  // each: the same verdict, psi and start everywhere); only rank 0 logs and
+  // writes checkpoints (issue 15).
+  if (rank != 0) options.checkpoint.log = nullptr;
   PreparedCampaign prepared;
+  ResumedRun resumed;
   RunStatus st;
   try {
-    st = PrepareCampaign(campaign, options, &progress, &prepared, &why);
+    st = OpenCheckpointedRun(campaign, ShardSpec{}, CheckpointKind::kFold, options, &progress,
+                             &prepared, &resumed, &why);
   } catch (const std::exception& e) {
     Abort(rank, e.what(), 1);
   }
-  if (st == RunStatus::kInvalid) {
+  if (st == RunStatus::kInvalid || st == RunStatus::kRefused) {
     // Every rank sees the same input, hence the same verdict.
     if (rank == 0) std::cerr << "bisac run: error: " << why << "\n";
     MPI_Finalize();
@@ -91,55 +98,90 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
   }
 
   SummaryFolder folder(prepared);
+  if (!folder.Restore(std::move(resumed.records), &why)) Abort(rank, why, 2);
+  const std::uint64_t recovered = folder.TrialsFolded();
+  RunOptions ck_options = options;
+  if (rank != 0) ck_options.checkpoint.path.clear();
+  Checkpointer checkpoint(ck_options.checkpoint, prepared, campaign, ShardSpec{},
+                          CheckpointKind::kFold, options.threads);
+  checkpoint.set_trials_kept(resumed.found ? recovered : 0);
   std::vector<double> wall;
-  std::string buffer;
+  auto write_checkpoint = [&] {
+    std::vector<double> w = wall;
+    w.resize(prepared.points.size(), 0.0);
+    double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    double cal_s = prepared.summary.calibration_wall_s;
+    AddEarlierTiming(resumed.timing, &w, &wall_s, &cal_s);
+    std::vector<std::string> records;
+    for (const BlockPartial& p : folder.Snapshot()) {
+      records.emplace_back();
+      EncodeBlockPartial(p, &records.back());
+    }
+    checkpoint.Write(records, folder.TrialsFolded(), CheckpointTiming(w, wall_s, cal_s));
+  };
+  if (checkpoint.enabled() && prepared.summary.calibration) write_checkpoint();
+  // Rank 0 folds in (point, block) order: the blocks of other ranks before
+  // `end` are received from their owners (block b from rank b mod K; each
+  // rank sends in order), whatever block the run starts at.
+  const auto points = prepared.points.size();
+  auto receive_until = [&](BlockPosition end) {
+    std::string buffer, w;
+    for (BlockPosition n = folder.Next();;) {
+      if (n.block == blocks) n = {n.point + 1, 0};
+      if (n.point > end.point || (n.point == end.point && n.block >= end.block) || n.point >= points) return;
+      const int from = static_cast<int>(n.block % ranks);
+      MPI_Status status;
+      MPI_Probe(from, kPartialTag, MPI_COMM_WORLD, &status);
+      int count = 0;
+      MPI_Get_count(&status, MPI_BYTE, &count);
+      buffer.resize(static_cast<std::size_t>(count));
+      MPI_Recv(buffer.data(), count, MPI_BYTE, from, kPartialTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      BlockPartial q;
+      if (!DecodeBlockPartial(buffer, prepared, &q, &w)) {
+        throw std::runtime_error(fmt::format("from rank {}: {}", from, w));
+      }
+      if (q.point != n.point || q.block != n.block) {
+        throw std::runtime_error(fmt::format("rank {} sent block {} of point {}, expected block {} "
+                                             "of point {}", from, q.block, q.point, n.block, n.point));
+      }
+      if (!folder.Add(std::move(q), &w)) throw std::logic_error(w);
+      n = {n.point, n.block + 1};
+    }
+  };
   try {
     st = RunCampaignBlocks(
         prepared, options, [&](std::uint64_t b) { return b % ranks == static_cast<std::uint64_t>(rank); },
         &progress,
         [&](BlockPartial&& p) {
           if (rank != 0) {
-            buffer.clear();
+            std::string buffer;
             EncodeBlockPartial(p, &buffer);
             MPI_Send(buffer.data(), static_cast<int>(buffer.size()), MPI_BYTE, 0, kPartialTag,
                      MPI_COMM_WORLD);
             return;
           }
-          const std::size_t point = p.point;
-          const std::uint64_t block = p.block;
+          const BlockPosition own{p.point, p.block};
+          receive_until(own);  // a resumed run's first blocks
           std::string w;
           if (!folder.Add(std::move(p), &w)) throw std::logic_error(w);
-          // The round's other blocks, in block order.
-          for (int k = 1; k < size; ++k) {
-            const std::uint64_t b = block + static_cast<std::uint64_t>(k);
-            if (b >= blocks) break;
-            MPI_Status status;
-            MPI_Probe(k, kPartialTag, MPI_COMM_WORLD, &status);
-            int count = 0;
-            MPI_Get_count(&status, MPI_BYTE, &count);
-            buffer.resize(static_cast<std::size_t>(count));
-            MPI_Recv(buffer.data(), count, MPI_BYTE, k, kPartialTag, MPI_COMM_WORLD,
-                     MPI_STATUS_IGNORE);
-            BlockPartial q;
-            if (!DecodeBlockPartial(buffer, prepared, &q, &w)) {
-              throw std::runtime_error(fmt::format("from rank {}: {}", k, w));
-            }
-            if (q.point != point || q.block != b) {
-              throw std::runtime_error(fmt::format(
-                  "rank {} sent block {} of point {}, expected block {} of point {}", k, q.block,
-                  q.point, b, point));
-            }
-            if (!folder.Add(std::move(q), &w)) throw std::logic_error(w);
-          }
+          receive_until({own.point, own.block + ranks});  // the round's other blocks
+          if (checkpoint.Due()) write_checkpoint();
         },
-        &wall);
+        &wall, folder.Next());
+    if (rank == 0 && st == RunStatus::kOk) receive_until({points, 0});
   } catch (const std::exception& e) {
     Abort(rank, e.what(), 1);
   }
   progress.Finish();
   if (st == RunStatus::kInterrupted || InterruptSignal() != 0) {
     const int sig = InterruptSignal();
-    Abort(rank, fmt::format("interrupted by {}; nothing written to {}", SignalName(sig), dir),
+    std::string note;
+    if (rank == 0) {
+      if (checkpoint.enabled() && folder.TrialsFolded() > 0) write_checkpoint();
+      note = "; " + InterruptedCheckpointNote(checkpoint.Report(resumed.found, recovered),
+                                              options.checkpoint.resume_command);
+    }
+    Abort(rank, fmt::format("interrupted by {}; no results written to {}{}", SignalName(sig), dir, note),
           128 + (sig != 0 ? sig : 2));
   }
 
@@ -147,10 +189,10 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
   if (rank == 0) {
     CampaignSummary summary;
     if (!folder.Finish(&summary, &why)) Abort(rank, why, 1);
-    for (std::size_t i = 0; i < summary.points.size() && i < wall.size(); ++i) {
-      summary.points[i].wall_s = wall[i];
-    }
     summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    wall.resize(summary.points.size(), 0.0);
+    AddEarlierTiming(resumed.timing, &wall, &summary.wall_s, &summary.calibration_wall_s);
+    for (std::size_t i = 0; i < summary.points.size(); ++i) summary.points[i].wall_s = wall[i];
     summary.distribution = {
         {"mode", "mpi"},
         {"ranks", size},
@@ -162,13 +204,17 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
     if (!WriteCampaignOutputs(dir, summary, &why)) {
       std::cerr << "bisac run: error: " << why << "\n";
       code = 1;
-    } else if (!quiet) {
+    } else if (!options.checkpoint.path.empty() && !RemoveCheckpoint(options.checkpoint.path, &why)) {
+      std::cerr << "bisac run: warning: " << why << "\n";
+    }
+    if (code == 0 && !quiet) {
       std::cerr << fmt::format("bisac run: {}: {} point(s) x {} scheme(s) x {} trials over {} MPI "
                                "rank(s) x {} thread(s), psi {:.6g}{}, {:.1f} s; wrote "
                                "{}/summary.csv, timing.csv, trajectories.csv, meta.json\n",
                                campaign.name, summary.points.size(), campaign.schemes.size(),
                                campaign.trials, size, options.threads, summary.psi,
-                               summary.calibration ? " (calibrated)" : "", summary.wall_s, dir);
+                               summary.calibration || !summary.calibration_json.is_null() ? " (calibrated)" : "",
+                               summary.wall_s, dir);
     }
   }
   MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);

@@ -9,6 +9,13 @@
 // j K + K - 1 in block order. Rank 0 thus holds at most one round of
 // partials, and writes the same files as `bisac run` (meta.json adds a
 // `distribution` entry). A rank that fails or is interrupted aborts the job.
+//
+// Checkpoints (issue 15): rank 0 writes the checkpoint of `bisac run`
+// (montecarlo/checkpoint.h) every S seconds and, when it is interrupted,
+// before the abort. With --resume every rank reads it (same verdict, psi and
+// start block everywhere); rank 0 receives the blocks before each of its own
+// in block order from their owners, so the run may start at any block and
+// the rank count may differ from the checkpoint's.
 #ifndef BISAC_MONTECARLO_MPI_RUNNER_H_
 #define BISAC_MONTECARLO_MPI_RUNNER_H_
 

@@ -43,6 +43,7 @@ struct CheckpointOptions {
   double every_s = 30.0;   // seconds between checkpoints; 0: none written
   bool resume = false;     // continue from `path` when it exists
   std::function<void(const std::string&)> log;  // one-line notes (may be empty)
+  std::string resume_command;  // the command that resumes this run (for messages)
 };
 
 // What a run did with its checkpoint.

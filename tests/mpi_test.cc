@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bisac_process.h"
+#include "checkpoint_helpers.h"
 #include "cluster_campaigns.h"
 
 namespace bisac {
@@ -76,6 +77,38 @@ TEST(MpiTest, CalibratedPsiAndPerTrialRowsUnderTwoRanks) {
       << err;
   EXPECT_EQ(ReadText(dir / "m/summary.csv"), ReadText(dir / "one/summary.csv"));
   EXPECT_EQ(ReadText(dir / "m/trials.csv"), ReadText(dir / "one/trials.csv"));
+}
+
+// Checkpoints (issue 15): rank 0 keeps the checkpoint of `bisac run`. Killed
+// (rank 0 in its fourth write, 2 ranks: three rounds of two blocks kept), it
+// resumes under another rank count (4: the first blocks are not rank 0's)
+// and again in one process, to the one-process bytes.
+TEST(MpiTest, RankZeroCheckpointsAndAnyRankCountResumes) {
+  ScratchDir dir("mpi_resume");
+  const std::string file = dir / "resumable.toml";
+  WriteText(file, bisac::testing::kResumable);
+  const auto one = RunBisac({"run", file, "--out", dir / "one", "--quiet"}, dir.path());
+  ASSERT_EQ(one.status, 0) << one.err;
+  const std::vector<std::string> cmd = {"run", file, "--mpi", "--threads", "1", "--out", dir / "m",
+                                        "--quiet", "--checkpoint-every", "0.000001"};
+  std::vector<std::string> resume = cmd;
+  resume.push_back("--resume");
+  std::string err;
+  {
+    bisac::testing::ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "4");
+    EXPECT_NE(MpiRun(2, cmd, dir.path(), &err), 0) << err;
+  }
+  {
+    bisac::testing::ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "2");  // one more round of 4
+    EXPECT_NE(MpiRun(4, resume, dir.path(), &err), 0) << err;
+  }
+  EXPECT_EQ(bisac::testing::RecoveredTrials(err), 6 * 64) << err;
+  const auto r = RunBisac({"run", file, "--out", dir / "m", "--quiet", "--resume"}, dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(bisac::testing::RecoveredTrials(r.err), 6 * 64 + 64 * 4) << r.err;
+  EXPECT_EQ(ReadText(dir / "m/summary.csv"), ReadText(dir / "one/summary.csv"));
+  EXPECT_EQ(bisac::testing::DropColumn(ReadText(dir / "m/trajectories.csv"), "solve_us"),
+            bisac::testing::DropColumn(ReadText(dir / "one/trajectories.csv"), "solve_us"));
 }
 
 }  // namespace

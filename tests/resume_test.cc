@@ -237,12 +237,9 @@ TEST(ResumeTest, AResumedCalibratedShardMergesWithTheCalibration) {
   EXPECT_EQ(got["histograms"], want["histograms"]);
 }
 
-TEST(ResumeTest, MpiResumeIsAUsageError) {
-  ScratchDir dir("resume_mpi");
+TEST(ResumeTest, ABadCheckpointIntervalIsAUsageError) {
+  ScratchDir dir("resume_bad");
   WriteText(dir / "resumable.toml", kResumable);
-  const auto r = RunBisac({"run", dir / "resumable.toml", "--mpi", "--resume"}, dir.path());
-  EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find("--resume: an --mpi run keeps no checkpoint"), std::string::npos) << r.err;
   const auto bad = RunBisac({"run", dir / "resumable.toml", "--checkpoint-every", "-1"}, dir.path());
   EXPECT_EQ(bad.status, 2) << bad.err;
   EXPECT_NE(bad.err.find("--checkpoint-every = -1: must be a finite number of seconds >= 0"),
