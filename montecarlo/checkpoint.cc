@@ -274,10 +274,18 @@ bool Checkpointer::Write(const std::vector<std::string>& records, std::uint64_t 
   return true;
 }
 
-nlohmann::json CheckpointTiming(const std::vector<double>& point_wall_s, double wall_s,
-                                double calibration_wall_s) {
+nlohmann::json TimingSoFar(std::vector<double> point_wall_s, std::size_t points, double wall_s,
+                           double calibration_wall_s, const nlohmann::json& earlier) {
+  point_wall_s.resize(points, 0.0);
+  AddEarlierTiming(earlier, &point_wall_s, &wall_s, &calibration_wall_s);
   return {{"point_wall_s", point_wall_s}, {"wall_s", wall_s},
           {"calibration_wall_s", calibration_wall_s}};
+}
+
+std::vector<std::string> EncodeRecords(const std::vector<BlockPartial>& partials) {
+  std::vector<std::string> out(partials.size());
+  for (std::size_t i = 0; i < partials.size(); ++i) EncodeBlockPartial(partials[i], &out[i]);
+  return out;
 }
 
 void AddEarlierTiming(const nlohmann::json& t, std::vector<double>* point_wall_s, double* wall_s,

@@ -122,13 +122,17 @@ class Checkpointer {
   std::chrono::steady_clock::time_point last_;
 };
 
-// A checkpoint's 'T' record: the wall times so far (informational), and the
-// sum of an earlier process's with this one's on resume (a resumed calibration
-// keeps the stored calibration time).
-nlohmann::json CheckpointTiming(const std::vector<double>& point_wall_s, double wall_s,
-                                double calibration_wall_s);
-void AddEarlierTiming(const nlohmann::json& timing, std::vector<double>* point_wall_s,
+// A checkpoint's (or shard file's) 'T' record: the wall times so far, the
+// earlier processes' (a resumed checkpoint's `earlier` timing) included;
+// informational. AddEarlierTiming adds `earlier` to this process's times (a
+// resumed run keeps the stored calibration time).
+nlohmann::json TimingSoFar(std::vector<double> point_wall_s, std::size_t points, double wall_s,
+                           double calibration_wall_s, const nlohmann::json& earlier);
+void AddEarlierTiming(const nlohmann::json& earlier, std::vector<double>* point_wall_s,
                       double* wall_s, double* calibration_wall_s);
+
+// The records of a checkpoint: each partial encoded (EncodeBlockPartial).
+std::vector<std::string> EncodeRecords(const std::vector<BlockPartial>& partials);
 
 // Removes the checkpoint at `path` (after the outputs are written).
 bool RemoveCheckpoint(const std::string& path, std::string* why);

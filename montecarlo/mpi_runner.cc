@@ -107,17 +107,10 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
   checkpoint.set_trials_kept(resumed.found ? recovered : 0);
   std::vector<double> wall;
   auto write_checkpoint = [&] {
-    std::vector<double> w = wall;
-    w.resize(prepared.points.size(), 0.0);
-    double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    double cal_s = prepared.summary.calibration_wall_s;
-    AddEarlierTiming(resumed.timing, &w, &wall_s, &cal_s);
-    std::vector<std::string> records;
-    for (const BlockPartial& p : folder.Snapshot()) {
-      records.emplace_back();
-      EncodeBlockPartial(p, &records.back());
-    }
-    checkpoint.Write(records, folder.TrialsFolded(), CheckpointTiming(w, wall_s, cal_s));
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    checkpoint.Write(EncodeRecords(folder.Snapshot()), folder.TrialsFolded(),
+                     TimingSoFar(wall, prepared.points.size(), wall_s,
+                                 prepared.summary.calibration_wall_s, resumed.timing));
   };
   if (checkpoint.enabled() && prepared.summary.calibration) write_checkpoint();
   // Rank 0 folds in (point, block) order: the blocks of other ranks before

@@ -349,11 +349,6 @@ std::uint64_t SummaryFolder::TrialsFolded() const {
 
 namespace {
 
-std::vector<std::string> EncodeAll(const std::vector<BlockPartial>& partials) {
-  std::vector<std::string> out(partials.size());
-  for (std::size_t i = 0; i < partials.size(); ++i) EncodeBlockPartial(partials[i], &out[i]);
-  return out;
-}
 
 }  // namespace
 
@@ -391,13 +386,9 @@ RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
   checkpoint.set_trials_kept(resumed.found ? recovered : 0);
   std::vector<double> wall;
   auto write = [&] {
-    // Wall times so far, the earlier processes' included.
-    std::vector<double> w = wall;
-    w.resize(prepared.points.size(), 0.0);
-    double wall_s = Seconds(start), calibration_wall_s = prepared.summary.calibration_wall_s;
-    AddEarlierTiming(resumed.timing, &w, &wall_s, &calibration_wall_s);
-    return checkpoint.Write(EncodeAll(folder.Snapshot()), folder.TrialsFolded(),
-                            CheckpointTiming(w, wall_s, calibration_wall_s));
+    return checkpoint.Write(EncodeRecords(folder.Snapshot()), folder.TrialsFolded(),
+                            TimingSoFar(wall, prepared.points.size(), Seconds(start),
+                                        prepared.summary.calibration_wall_s, resumed.timing));
   };
   // A fresh calibration is kept at once: a resume never recomputes psi.
   if (checkpoint.enabled() && prepared.summary.calibration) write();

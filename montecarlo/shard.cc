@@ -583,13 +583,13 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
                           options.threads);
   checkpoint.set_trials_kept(trials_done);
   std::vector<double> wall;
+  auto seconds = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   auto write = [&] {
-    std::vector<double> w = wall;
-    w.resize(prepared.points.size(), 0.0);
-    double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    double cal_s = prepared.summary.calibration_wall_s;
-    AddEarlierTiming(resumed.timing, &w, &wall_s, &cal_s);
-    checkpoint.Write(done, trials_done, CheckpointTiming(w, wall_s, cal_s));
+    checkpoint.Write(done, trials_done,
+                     TimingSoFar(wall, prepared.points.size(), seconds(),
+                                 prepared.summary.calibration_wall_s, resumed.timing));
   };
   if (checkpoint.enabled() && prepared.summary.calibration) write();
   st = RunCampaignBlocks(
@@ -609,10 +609,9 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
     writer.Abandon();
     return st;
   }
-  double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  double calibration_s = prepared.summary.calibration_wall_s;
-  AddEarlierTiming(resumed.timing, &wall, &total, &calibration_s);
-  if (!writer.Close(CheckpointTiming(wall, total, calibration_s), &err)) throw std::runtime_error(err);
+  const nlohmann::json timing = TimingSoFar(wall, prepared.points.size(), seconds(),
+                                            prepared.summary.calibration_wall_s, resumed.timing);
+  if (!writer.Close(timing, &err)) throw std::runtime_error(err);
   if (!options.checkpoint.path.empty() && !RemoveCheckpoint(options.checkpoint.path, &err)) {
     throw std::runtime_error(err);
   }
