@@ -230,6 +230,16 @@ class CheckpointFaultTest : public ::testing::Test {
   std::vector<std::string> cmd_, resume_;
 };
 
+TEST_F(CheckpointRefusalTest, AShardCheckpointIsNotARunCheckpoint) {
+  const std::string shards = dir_ / "shards";
+  const auto k = KilledInCheckpointWrite(
+      2, {"run", file_, "--shard", "0/1", "--out", shards, "--quiet", "--checkpoint-every", "0.000001"},
+      dir_.path());
+  ASSERT_EQ(k.status, 128 + SIGKILL) << k.err;
+  WriteText(checkpoint_, ReadText(shards + "/shard-0-of-1.bisackpt"));
+  ExpectRefused(file_, {}, "a checkpoint of `bisac run --shard`, not of `bisac run`");
+}
+
 // SIGKILL in the middle of a checkpoint write (the test hook): the previous
 // checkpoint is whole and resumes; the torn temporary file is removed.
 TEST_F(CheckpointFaultTest, AKillDuringTheWriteLeavesThePreviousCheckpointUsable) {

@@ -152,7 +152,7 @@ TEST(ResumeTest, AShardResumesAndTheMergeGivesTheOneProcessBytes) {
   const auto one = RunBisac({"run", file, "--out", dir / "one", "--quiet"}, dir.path());
   ASSERT_EQ(one.status, 0) << one.err;
   const std::string shards = dir / "shards";
-  // Shard 0/2 holds blocks 0, 2, 4 of both points (6 blocks); killed in its
+  // Shard 0/2 holds blocks 0, 2, 4, 6, 8 of both points; killed in its
   // fourth checkpoint write, it keeps three blocks.
   const std::vector<std::string> shard0 = {"run", file, "--shard", "0/2", "--out", shards,
                                            "--quiet", "--checkpoint-every", "0.000001"};
