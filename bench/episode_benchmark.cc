@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/episode.h"
+#include "core/planner_registry.h"
 #include "core/scenario.h"
 #include "core/scheme.h"
 
@@ -47,14 +48,9 @@ void EpisodeBench(benchmark::State& state, SchemeConfig scheme) {
 }
 
 void Register() {
-  const std::vector<SchemeConfig> schemes = {
-      {Scheme::kStatic, FixedPlacement::kF1},
-      {Scheme::kSemiDynamic, FixedPlacement::kF1},
-      {Scheme::kSemiDynamic, FixedPlacement::kF2},
-      {Scheme::kManeuverable, FixedPlacement::kF1},
-      {Scheme::kNonRobust, FixedPlacement::kF1},
-  };
-  for (const SchemeConfig& sc : schemes) {
+  // Every registered planner (core/planner_registry.h).
+  for (const std::string& name : PlannerNames()) {
+    const SchemeConfig sc{name};
     benchmark::RegisterBenchmark(("BM_Episode/" + sc.Label()).c_str(), EpisodeBench, sc)
         ->Unit(benchmark::kMillisecond);
   }

@@ -5,6 +5,8 @@
 
 #include "core/channel.h"
 #include "core/measurement.h"
+#include "core/planner.h"
+#include "core/planner_registry.h"
 #include "core/robust_snr.h"
 
 namespace bisac::bench {
@@ -12,9 +14,9 @@ namespace bisac::bench {
 DrawSpec DrawSpec::PeerDefault() {
   DrawSpec d;
   d.sources = {
-      {SchemeConfig{Scheme::kSemiDynamic, FixedPlacement::kF1}, {0}},
-      {SchemeConfig{Scheme::kSemiDynamic, FixedPlacement::kF2}, {1}},
-      {SchemeConfig{Scheme::kManeuverable, FixedPlacement::kF1}, {0, 1}},
+      {SchemeConfig{"semi_dynamic_f1"}, {0}},
+      {SchemeConfig{"semi_dynamic_f2"}, {1}},
+      {SchemeConfig{"maneuverable"}, {0, 1}},
   };
   return d;
 }
@@ -22,8 +24,8 @@ DrawSpec DrawSpec::PeerDefault() {
 DrawSpec DrawSpec::Micro() {
   DrawSpec d;
   d.sources = {
-      {SchemeConfig{Scheme::kSemiDynamic, FixedPlacement::kF1}, {0}},
-      {SchemeConfig{Scheme::kManeuverable, FixedPlacement::kF1}, {0}},
+      {SchemeConfig{"semi_dynamic_f1"}, {0}},
+      {SchemeConfig{"maneuverable"}, {0}},
   };
   return d;
 }
@@ -47,15 +49,16 @@ std::vector<DrawnProblem> DrawSlotProblems(const Scenario& base,
         const std::vector<SlotRecord> rec = episode.Run(spec.seed, trial);
         for (std::size_t i = 1; i < rec.size(); ++i) {
           DrawnProblem d;
-          SlotProblem& p = d.problem;
-          p.u_hat = PositionOf(rec[i].x_pred);
-          p.previous = rec[i - 1].q;
-          p.move_uav1 = true;
-          p.move_uav2 = src.scheme.scheme != Scheme::kSemiDynamic;
-          p.eps = rec[i].eps;
-          p.snr_threshold_db = s.snr_threshold_db;
-          p.max_step_m = s.max_speed_mps * s.slot_s;
-          p.min_separation_m = s.min_separation_m;
+          PlannerContext context;
+          context.slot = rec[i].slot;
+          context.u_hat = PositionOf(rec[i].x_pred);
+          context.m_pred = rec[i].m_pred;
+          context.eps = rec[i].eps;
+          context.previous = rec[i - 1].q;
+          context.scenario = &s;
+          // A planner holding UAV-2 at a named placement moves UAV-1 only.
+          const PlannerInfo* info = FindPlanner(src.scheme.planner);
+          d.problem = MakeSlotProblem(context, info == nullptr || info->fixed == "none");
           d.scheme = src.scheme.Label();
           d.gamma = GammaLabel(gamma);
           d.seed = spec.seed;

@@ -10,9 +10,17 @@ add_library(bisac_core STATIC
   reference_solver.cc
   robust_snr.cc
   sca_optimizer.cc
-  scheme.cc
   scenario.cc
   slot_problem.cc
+  # Planners (issue 13): the interface, the registry and one file per planner.
+  planner.cc
+  planner_registry.cc
+  sca_planner.cc
+  static_planner.cc
+  semi_dynamic_planner.cc
+  maneuverable_planner.cc
+  non_robust_planner.cc
+  geometric_planner.cc
 )
 add_library(bisac::core ALIAS bisac_core)
 target_include_directories(bisac_core PUBLIC ${PROJECT_SOURCE_DIR})

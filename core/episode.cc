@@ -1,23 +1,43 @@
 #include "core/episode.h"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "core/channel_error.h"
+#include "core/planner_registry.h"
 #include "core/random.h"
 #include "core/robust_snr.h"
 #include "core/slot_problem.h"
 
 namespace bisac {
+namespace {
+
+std::shared_ptr<const Planner> Registered(const std::string& name, const Scenario& s) {
+  std::string why;
+  std::shared_ptr<const Planner> planner = CreatePlanner(name, s, &why);
+  if (planner == nullptr) throw std::invalid_argument(why);
+  return planner;
+}
+
+}  // namespace
 
 Episode::Episode(const Scenario& scenario, const SchemeConfig& scheme,
                  const EpisodeOptions& options)
+    : Episode(scenario, Registered(scheme.planner, scenario), scheme.planner, options) {}
+
+Episode::Episode(const Scenario& scenario, std::shared_ptr<const Planner> planner,
+                 const std::string& label, const EpisodeOptions& options)
     : scenario_(scenario),
-      scheme_(scheme),
+      scheme_{label},
       options_(options),
       channel_(scenario),
       crb_(scenario),
       ekf_(scenario),
-      optimizer_(scenario, ScaOptions::FromScenario(scenario)) {}
+      planner_(std::move(planner)) {
+  if (planner_ == nullptr) throw std::invalid_argument("Episode: planner '" + label + "' is null");
+}
 
 std::vector<State> Episode::Truth(std::uint64_t seed,
                                   std::uint64_t trial) const {
@@ -39,15 +59,12 @@ std::vector<SlotRecord> Episode::Run(std::uint64_t seed,
   const RandomStream stream(seed, trial);
   const std::vector<State> truth = Truth(seed, trial);
   const DelayMeasurement& meas = ekf_.measurement();
-  const bool robust = scheme_.scheme != Scheme::kNonRobust;
+  const bool robust = planner_->robust();
   std::optional<SnrRequirement> req;
   if (s.snr_threshold_db) req = MakeSnrRequirement(channel_, *s.snr_threshold_db);
 
   // Slot 1: the start.
-  UavPair q{s.uav1_start_m, s.uav2_start_m};
-  if (scheme_.scheme == Scheme::kSemiDynamic) {
-    q.q2 = scheme_.fixed == FixedPlacement::kF1 ? s.uav2_fixed1_m : s.uav2_fixed2_m;
-  }
+  UavPair q = planner_->Start(s);
   Belief post{ekf_.motion().InitialState(), ekf_.motion().InitialCov()};
 
   std::vector<SlotRecord> out;
@@ -62,6 +79,7 @@ std::vector<SlotRecord> Episode::Run(std::uint64_t seed,
     r->x_hat = post.mean;
     r->m_post = post.cov;
     r->crb_pred_m2 = crb_.Crb(u_hat, q);
+    r->objective_value = ObjectiveValue(s, crb_, u_hat, pred.cov, q);
     r->crb_true_m2 = crb_.Crb(u, q);
     r->fim_true = crb_.Fim(u, q);
     // eq. 16-18: h_hat from the prediction, f = h_hat/|h_hat| (E3).
@@ -104,26 +122,22 @@ std::vector<SlotRecord> Episode::Run(std::uint64_t seed,
                          s.confidence_p, stream, static_cast<std::uint64_t>(n));
     }
 
-    if (scheme_.scheme == Scheme::kStatic) {
-      r.sca_iters = 0;
-      r.solve_us = 0.0;
-    } else {
-      SlotProblem p;
-      p.u_hat = u_hat;
-      p.previous = q;
-      p.move_uav1 = true;
-      p.move_uav2 = scheme_.scheme != Scheme::kSemiDynamic;
-      p.eps = r.eps;
-      p.snr_threshold_db = s.snr_threshold_db;
-      p.max_step_m = s.max_speed_mps * s.slot_s;
-      p.min_separation_m = s.min_separation_m;
-      ScaSummary summary;
-      q = optimizer_.Solve(p, &summary);
-      r.sca_iters = summary.iterations;
-      r.solve_us = summary.solve_time_us;
-      r.feasible = summary.feasible;
-      if (options_.keep_crb_history) r.crb_history_m2 = summary.crb_history_m2;
-    }
+    // SPEC section 6: the planner chooses q[n].
+    PlannerContext context;
+    context.slot = n;
+    context.u_hat = u_hat;
+    context.m_pred = pred.cov;
+    context.eps = r.eps;
+    context.previous = q;
+    context.scenario = &s;
+    PlannerSummary summary;
+    q = planner_->Plan(context, &summary);
+    r.sca_iters = summary.iterations;
+    r.solve_us = summary.solve_time_us;
+    r.feasible = summary.feasible;
+    r.unmet = summary.unmet;
+    r.violation_m = summary.max_violation_m;
+    if (options_.keep_crb_history) r.crb_history_m2 = std::move(summary.crb_history_m2);
 
     // eq. 8: delays at the true state and the chosen positions; noise at the
     // true ranges (range units: rho = d + sqrt(c^2 sigma_tau^2) z).
@@ -134,9 +148,6 @@ std::vector<SlotRecord> Episode::Run(std::uint64_t seed,
                  rho_true[1] + std::sqrt(r_true(1, 1)) * z[1]);
     post = ekf_.Update(pred, y, q);  // eq. 13-15
     finish(&r, pred);
-    if (scheme_.scheme == Scheme::kStatic) {
-      r.feasible = !req || RobustSnrClosedForm(r.h_hat_norm, r.eps, *req);
-    }
     r.nees = Nees(r.x_true, post);
     out.push_back(std::move(r));
   }

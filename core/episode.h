@@ -1,7 +1,8 @@
 // One episode of Algorithm 1 (the letter's section III; SPEC sections 2-6):
 // for n = 2..N predict the target (eq. 11-12), bound the channel error
-// (section 3), solve the slot problem (section 5), draw the delay measurement
-// at the true state and the chosen positions, and update the tracker.
+// (section 3), let the scheme's planner choose q[n] (section 6, "Planners";
+// core/planner.h), draw the delay measurement at the true state and the
+// chosen positions, and update the tracker.
 //
 // Common random numbers: the process noise of slot n and the standard-normal
 // measurement draws of slot n come from RandomStream(seed, trial) with fixed
@@ -10,6 +11,7 @@
 #define BISAC_CORE_EPISODE_H_
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/channel.h"
@@ -17,6 +19,7 @@
 #include "core/ekf.h"
 #include "core/geometry.h"
 #include "core/measurement.h"
+#include "core/planner.h"
 #include "core/sca_optimizer.h"
 #include "core/scenario.h"
 #include "core/scheme.h"
@@ -41,9 +44,15 @@ struct SlotRecord {
   double eps = 0.0;           // channel-error bound used
   double dh_norm = 0.0;       // true |dh| = |h - h_hat|
   double h_hat_norm = 0.0;    // |h_hat|
-  int sca_iters = 0;
+  int sca_iters = 0;          // the planner's iterations (PlannerSummary)
   bool feasible = true;       // the slot's original constraints were all met
-  double solve_us = 0.0;      // optimizer wall time [us]
+  SlotConstraint unmet = SlotConstraint::kNone;  // the one missed most, if any
+  double violation_m = 0.0;   // by how much [m] (SlotViolations)
+  double solve_us = 0.0;      // planner wall time [us]
+  // The scenario's objective at u_hat[n|n-1] and q[n] (SPEC section 5,
+  // "Objective"; ObjectiveValue in core/planner.h) [m^2]: crb_pred_m2 for
+  // `crb`, trace(((M[n|n-1]_pos)^-1 + P)^-1) for `pcrb`.
+  double objective_value = 0.0;
   double nees = 0.0;          // (x - x_hat)^T M^-1 (x - x_hat), slot >= 2
   std::vector<double> crb_history_m2;  // SCA iterates (only when asked)
 };
@@ -54,8 +63,14 @@ struct EpisodeOptions {
 
 class Episode {
  public:
+  // The planner registered as scheme.planner (core/planner_registry.h);
+  // throws std::invalid_argument for a name that is not registered (the
+  // command line and the campaign parser check names first).
   Episode(const Scenario& scenario, const SchemeConfig& scheme,
           const EpisodeOptions& options = {});
+  // A planner not in the registry; `label` names it in scheme().
+  Episode(const Scenario& scenario, std::shared_ptr<const Planner> planner,
+          const std::string& label, const EpisodeOptions& options = {});
 
   // Runs slots 1..N for trial `trial` of campaign seed `seed`.
   std::vector<SlotRecord> Run(std::uint64_t seed, std::uint64_t trial) const;
@@ -65,6 +80,7 @@ class Episode {
 
   const Scenario& scenario() const { return scenario_; }
   const SchemeConfig& scheme() const { return scheme_; }
+  const Planner& planner() const { return *planner_; }
 
  private:
   Scenario scenario_;
@@ -73,7 +89,7 @@ class Episode {
   ChannelModel channel_;
   CrbModel crb_;
   Ekf ekf_;
-  ScaOptimizer optimizer_;
+  std::shared_ptr<const Planner> planner_;
 };
 
 }  // namespace bisac

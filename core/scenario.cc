@@ -127,6 +127,9 @@ std::string_view ToString(ScaSurrogate v) {
 std::string_view ToString(Tracker v) {
   return v == Tracker::kEkf ? "ekf" : "iekf";
 }
+std::string_view ToString(Objective v) {
+  return v == Objective::kCrb ? "crb" : "pcrb";
+}
 
 bool FromString(std::string_view s, LosAngle* v) {
   if (s == "elevation") { *v = LosAngle::kElevation; return true; }
@@ -146,6 +149,11 @@ bool FromString(std::string_view s, ScaSurrogate* v) {
 bool FromString(std::string_view s, Tracker* v) {
   if (s == "ekf") { *v = Tracker::kEkf; return true; }
   if (s == "iekf") { *v = Tracker::kIekf; return true; }
+  return false;
+}
+bool FromString(std::string_view s, Objective* v) {
+  if (s == "crb") { *v = Objective::kCrb; return true; }
+  if (s == "pcrb") { *v = Objective::kPcrb; return true; }
   return false;
 }
 

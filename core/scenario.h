@@ -36,15 +36,23 @@ enum class Tracker {
   kIekf,  // iterated EKF (beyond the letter).
 };
 
+// SPEC section 5, "Objective": what the per-slot planners minimize.
+enum class Objective {
+  kCrb,   // CRB(u_hat; q) = trace(P^-1), eq. 24 (the letter).
+  kPcrb,  // trace((A + P)^-1), A = (M[n|n-1]_pos)^-1 (prior-aware, beyond the letter).
+};
+
 std::string_view ToString(LosAngle v);
 std::string_view ToString(ChannelErrorBound v);
 std::string_view ToString(ScaSurrogate v);
 std::string_view ToString(Tracker v);
+std::string_view ToString(Objective v);
 // Parse the names printed by ToString; false on an unknown name.
 bool FromString(std::string_view s, LosAngle* v);
 bool FromString(std::string_view s, ChannelErrorBound* v);
 bool FromString(std::string_view s, ScaSurrogate* v);
 bool FromString(std::string_view s, Tracker* v);
+bool FromString(std::string_view s, Objective* v);
 
 // The allowed range of every bounded Scenario field (issue 6; chosen). Wide
 // enough for any physical study -- many decades around the letter's values --
@@ -141,6 +149,9 @@ struct Scenario {
   int sca_max_iterations = 20;       // k_max, chosen.
   double sca_rel_tolerance = 1e-4;   // eta, chosen.
   ScaSurrogate sca_surrogate = ScaSurrogate::kProximal;
+  // The planners' objective, SPEC section 5 "Objective" (core/planner.h);
+  // crb: the letter's eq. 24.
+  Objective objective = Objective::kCrb;
 
   // Returns true when the scenario can be simulated: every field within its
   // ScenarioLimits range. Otherwise, when why is not null, sets it to one line

@@ -18,6 +18,7 @@
 #include <fmt/format.h>
 
 #include "core/episode.h"
+#include "core/planner_registry.h"
 #include "montecarlo/atomic_file.h"
 #include "montecarlo/campaign.h"
 #include "montecarlo/cluster_command.h"
@@ -136,11 +137,14 @@ int main(int argc, char** argv) {
 
   // --- episode ---
   ScenarioArgs episode_args;
-  std::string scheme_text = "maneuverable", fixed_text = "f1", trace_path;
+  std::string scheme_text = "maneuverable", fixed_text = "f1", trace_path, objective_text;
   std::int64_t seed = 1, trial = 0;
   CLI::App* episode = app.add_subcommand("episode", "one closed-loop episode of a scheme (per-slot CSV trace)");
-  episode->add_option("--scheme", scheme_text, "static | semi_dynamic | maneuverable | non_robust");
+  episode->add_option("--scheme", scheme_text,
+                      "a registered planner: " + fmt::format("{}", fmt::join(bisac::PlannerNames(), " | ")) +
+                          " (semi_dynamic with --fixed: semi_dynamic_f1 or _f2)");
   episode->add_option("--fixed", fixed_text, "semi_dynamic UAV-2 placement: f1 | f2");
+  episode->add_option("--objective", objective_text, "planner objective: crb | pcrb (default: scenario)");
   episode->add_option("--seed", seed, "campaign seed >= 0 (common random numbers across schemes)")
       ->check(kNonNegativeInteger);
   episode->add_option("--trial", trial, "trial index >= 0 within the seed")->check(kNonNegativeInteger);
@@ -228,13 +232,18 @@ int main(int argc, char** argv) {
   if (episode->parsed()) {
     bisac::Scenario s;
     if (!episode_args.Resolve(&s, &why)) return Usage("episode", why);
-    bisac::SchemeConfig scheme;
-    if (!bisac::FromString(scheme_text, &scheme.scheme)) {
-      return Usage("episode", "--scheme = '" + scheme_text +
-                                  "': must be static, semi_dynamic, maneuverable or non_robust");
-    }
-    if (!bisac::FromString(fixed_text, &scheme.fixed)) {
+    if (fixed_text != "f1" && fixed_text != "f2") {
       return Usage("episode", "--fixed = '" + fixed_text + "': must be f1 or f2");
+    }
+    if (!objective_text.empty() && !bisac::FromString(objective_text, &s.objective)) {
+      return Usage("episode", "--objective = '" + objective_text + "': must be crb or pcrb");
+    }
+    // `--scheme semi_dynamic --fixed f1` names the planner semi_dynamic_f1.
+    const bisac::SchemeConfig scheme{scheme_text == "semi_dynamic" ? scheme_text + "_" + fixed_text
+                                                                  : scheme_text};
+    if (bisac::FindPlanner(scheme.planner) == nullptr) {
+      return Usage("episode", "--scheme = '" + scheme_text + "': must be semi_dynamic or one of " +
+                                  fmt::format("{}", fmt::join(bisac::PlannerNames(), ", ")));
     }
     const bisac::Episode runner(s, scheme);
     const std::vector<bisac::SlotRecord> slots = runner.Run(static_cast<std::uint64_t>(seed), static_cast<std::uint64_t>(trial));

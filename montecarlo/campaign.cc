@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "core/planner_registry.h"
 #include "montecarlo/scenario_file.h"
 #include "montecarlo/text_file.h"
 
@@ -194,7 +195,7 @@ class Parser {
       if (a == nullptr || a->empty()) {
         return Fail(e->line, fmt::format("schemes = {}: must be a non-empty array of "
                                          "scheme labels ({})",
-                                         NodeText(*e->node), fmt::join(SchemeLabels(), ", ")));
+                                         NodeText(*e->node), fmt::join(PlannerNames(), ", ")));
       }
       std::set<std::string> seen;
       for (const toml::node& n : *a) {
@@ -202,7 +203,7 @@ class Parser {
         const std::optional<std::string> label = n.value<std::string>();
         if (!n.is_string() || !ParseSchemeLabel(*label, &sc)) {
           return Fail(LineOf(n), fmt::format("schemes: {} is not a scheme label ({})",
-                                             NodeText(n), fmt::join(SchemeLabels(), ", ")));
+                                             NodeText(n), fmt::join(PlannerNames(), ", ")));
         }
         if (!seen.insert(*label).second) {
           return Fail(LineOf(n), fmt::format("schemes: \"{}\" is listed twice", *label));
@@ -323,30 +324,11 @@ std::string SweepValue::Text() const {
   return std::get<std::string>(value);
 }
 
-const std::vector<std::string>& SchemeLabels() {
-  static const std::vector<std::string> labels = {
-      "static", "semi_dynamic_f1", "semi_dynamic_f2", "maneuverable", "non_robust"};
-  return labels;
-}
+const std::vector<std::string>& SchemeLabels() { return LetterSchemeNames(); }
 
 bool ParseSchemeLabel(std::string_view label, SchemeConfig* scheme) {
-  SchemeConfig s;
-  if (label == "static") {
-    s.scheme = Scheme::kStatic;
-  } else if (label == "semi_dynamic_f1") {
-    s.scheme = Scheme::kSemiDynamic;
-    s.fixed = FixedPlacement::kF1;
-  } else if (label == "semi_dynamic_f2") {
-    s.scheme = Scheme::kSemiDynamic;
-    s.fixed = FixedPlacement::kF2;
-  } else if (label == "maneuverable") {
-    s.scheme = Scheme::kManeuverable;
-  } else if (label == "non_robust") {
-    s.scheme = Scheme::kNonRobust;
-  } else {
-    return false;
-  }
-  *scheme = s;
+  if (FindPlanner(label) == nullptr) return false;
+  scheme->planner = std::string(label);
   return true;
 }
 
@@ -419,6 +401,9 @@ bool Campaign::IsValid(std::string* why) const {
   std::set<std::string> labels;
   for (const SchemeConfig& s : schemes) {
     if (!labels.insert(s.Label()).second) return fail("schemes: \"" + s.Label() + "\" is listed twice");
+    if (FindPlanner(s.planner) == nullptr) {
+      return fail("schemes: \"" + s.Label() + "\" is not a registered planner");
+    }
   }
   std::string inner;
   if (!scenario.IsValid(&inner)) return fail("scenario." + inner);

@@ -91,9 +91,11 @@ struct Campaign {
   nlohmann::json ToJson() const;
 };
 
-// The scheme labels of campaign files: static, semi_dynamic_f1,
-// semi_dynamic_f2, maneuverable, non_robust.
+// The scheme labels of campaign files: the names of the registered planners
+// (core/planner_registry.h: static, semi_dynamic_f1, semi_dynamic_f2,
+// maneuverable, non_robust, geometric, and any a build registers).
 bool ParseSchemeLabel(std::string_view label, SchemeConfig* scheme);
+// What a campaign without `schemes` runs: the letter's five schemes.
 const std::vector<std::string>& SchemeLabels();
 
 // Applies one sweep value of field `key` to *s (no validity check).

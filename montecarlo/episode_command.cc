@@ -11,7 +11,8 @@ std::string EpisodeCsvHeader() {
   return "slot,t_s,x_m,y_m,vx_mps,vy_mps,xpred_m,ypred_m,mpred_fro,xhat_m,"
          "yhat_m,vxhat_mps,vyhat_mps,q1x_m,q1y_m,q2x_m,q2y_m,crb_pred_m2,"
          "crb_true_m2,snr_db,snr_worst_db,eps,dh_norm,sca_iters,feasible,"
-         "solve_us,nees,h_hat_norm\n";
+         "solve_us,nees,h_hat_norm,unmet_constraint,violation_m,mpp_xx_m2,"
+         "mpp_xy_m2,mpp_yy_m2,objective_value\n";
 }
 
 std::string EpisodeCsv(const std::vector<SlotRecord>& slots) {
@@ -22,13 +23,14 @@ std::string EpisodeCsv(const std::vector<SlotRecord>& slots) {
         "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
         "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
         "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.3f},{:.17g},"
-        "{:.17g}\n",
+        "{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
         r.slot, r.t_s, r.x_true[0], r.x_true[1], r.x_true[2], r.x_true[3],
         r.x_pred[0], r.x_pred[1], r.m_pred.norm(), r.x_hat[0], r.x_hat[1],
         r.x_hat[2], r.x_hat[3], r.q.q1.x(), r.q.q1.y(), r.q.q2.x(), r.q.q2.y(),
         r.crb_pred_m2, r.crb_true_m2, r.snr_db, r.snr_worst_db, r.eps,
         r.dh_norm, r.sca_iters, r.feasible ? 1 : 0, r.solve_us, r.nees,
-        r.h_hat_norm);
+        r.h_hat_norm, ToString(r.unmet), r.violation_m, r.m_pred(0, 0),
+        r.m_pred(0, 1), r.m_pred(1, 1), r.objective_value);
   }
   return out;
 }
@@ -66,7 +68,7 @@ std::string ConvergenceCsv(const Scenario& base, const std::vector<double>& pt_d
     s.num_slots = std::max(slot, 2);
     EpisodeOptions options;
     options.keep_crb_history = true;
-    const Episode episode(s, {Scheme::kManeuverable, FixedPlacement::kF1}, options);
+    const Episode episode(s, SchemeConfig{"maneuverable"}, options);
     const std::vector<SlotRecord> slots = episode.Run(seed, trial);
     const std::vector<double>& history = slots[slot - 1].crb_history_m2;
     for (std::size_t k = 0; k < history.size(); ++k) {

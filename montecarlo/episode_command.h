@@ -9,7 +9,10 @@
 
 namespace bisac {
 
-// The trace header: the issue's columns, then extras (nees, h_hat_norm).
+// The trace header: the issue's columns, then extras (nees, h_hat_norm), then
+// the planner's missed constraint and violation [m], the position block of
+// M[n|n-1] (mpp_xx_m2, mpp_xy_m2, mpp_yy_m2) and the objective value [m^2]
+// (issue 13).
 std::string EpisodeCsvHeader();
 
 // One CSV row per slot, numbers printed with 17 significant digits.

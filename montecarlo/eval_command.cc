@@ -9,6 +9,7 @@
 #include "core/channel.h"
 #include "core/crb.h"
 #include "core/measurement.h"
+#include "core/planner.h"
 #include "core/robust_snr.h"
 #include "montecarlo/scenario_file.h"
 
@@ -50,6 +51,29 @@ bool ParseVec2(const std::string& text, const std::string& arg, Vec2* out,
   return true;
 }
 
+bool ParseCovBlock(const std::string& text, const std::string& arg, Mat2* out,
+                   std::string* why) {
+  double v[3] = {0.0, 0.0, 0.0};
+  std::size_t start = 0;
+  bool ok = true;
+  for (int k = 0; k < 3 && ok; ++k) {
+    const std::size_t comma = k < 2 ? text.find(',', start) : text.size();
+    ok = comma != std::string::npos && ParseNumber(text.substr(start, comma - start), &v[k]);
+    start = comma + 1;
+  }
+  if (!ok || start <= text.size()) {
+    *why = arg + " = '" + text + "': must be three finite numbers XX,XY,YY [m^2]";
+    return false;
+  }
+  if (!(v[0] > 0.0 && v[2] > 0.0 && v[0] * v[2] - v[1] * v[1] > 0.0)) {
+    *why = arg + " = '" + text + "': must be a positive-definite covariance block " +
+           "(XX > 0, YY > 0, XX*YY > XY^2) [m^2]";
+    return false;
+  }
+  *out << v[0], v[1], v[1], v[2];
+  return true;
+}
+
 bool ParseGammaC(const std::string& text, const std::string& arg,
                  std::optional<double>* out, std::string* why) {
   if (text == "off") {
@@ -86,6 +110,17 @@ nlohmann::json Evaluate(const Scenario& s, const EvalInput& in) {
   j["crb_unbounded"] = !std::isfinite(crb);
   j["fim"] = {{fim.pa, fim.pc}, {fim.pc, fim.pb}};
   j["fim_unit"] = "1/m^2";
+  // SPEC section 5, "Objective": the prior-aware bound for a given M_pos.
+  std::optional<double> pcrb;
+  if (in.mpp_m2) {
+    pcrb = PriorAwareCrb(fim, InverseOfPositionCov(*in.mpp_m2));
+    j["mpp_m2"] = {{(*in.mpp_m2)(0, 0), (*in.mpp_m2)(0, 1)},
+                   {(*in.mpp_m2)(1, 0), (*in.mpp_m2)(1, 1)}};
+    j["pcrb_m2"] = FiniteOrNull(*pcrb);
+  }
+  j["objective"] = std::string(ToString(s.objective));
+  const std::optional<double> objective = s.objective == Objective::kCrb ? crb : pcrb;
+  j["objective_value_m2"] = objective ? FiniteOrNull(*objective) : nlohmann::json(nullptr);
   j["d_m"] = {d1, d2};
   j["sigma_tau_s"] = {std::sqrt(meas.DelayNoiseVar_s2(d1)),
                       std::sqrt(meas.DelayNoiseVar_s2(d2))};
@@ -123,6 +158,8 @@ void AddEvalOptions(CLI::App* cmd, EvalArgs* a) {
   cmd->add_option("--scenario", a->scenario_path, "scenario TOML file (default: the paper scenario)");
   cmd->add_option("--gamma-c-db", a->gamma_text, "SNR threshold gamma_c [dB] or 'off' (default: scenario)");
   cmd->add_option("--pt-dbm", a->pt_text, "transmit power Pt [dBm] (default: scenario)");
+  cmd->add_option("--objective", a->objective_text, "objective reported as objective_value_m2: crb | pcrb (pcrb needs --mpp)");
+  cmd->add_option("--mpp", a->mpp_text, "position block XX,XY,YY of M[n|n-1] [m^2]: adds pcrb_m2");
 }
 
 int RunEval(const EvalArgs& a, std::ostream& out, std::ostream& err) {
@@ -145,9 +182,20 @@ int RunEval(const EvalArgs& a, std::ostream& out, std::ostream& err) {
     }
     s.tx_power_dbm = pt;
   }
+  if (!a.objective_text.empty() && !FromString(a.objective_text, &s.objective)) {
+    return usage("--objective = '" + a.objective_text + "': must be crb or pcrb");
+  }
   std::string inner;
   if (!s.IsValid(&inner)) return usage("scenario: " + inner);
   EvalInput in;
+  if (!a.mpp_text.empty()) {
+    Mat2 mpp;
+    if (!ParseCovBlock(a.mpp_text, "--mpp", &mpp, &why)) return usage(why);
+    in.mpp_m2 = mpp;
+  }
+  if (a.objective_text == "pcrb" && !in.mpp_m2) {
+    return usage("--objective = 'pcrb': needs --mpp XX,XY,YY (the position block of M[n|n-1])");
+  }
   if (!ParseVec2(a.u_text, "--u", &in.u_m, &why) || !ParseVec2(a.q1_text, "--q1", &in.q1_m, &why) ||
       !ParseVec2(a.q2_text, "--q2", &in.q2_m, &why)) {
     return usage(why);

@@ -19,6 +19,9 @@ struct EvalInput {
   Vec2 q1_m;   // UAV-1 [m]
   Vec2 q2_m;   // UAV-2 [m]
   double eps = 0.0;  // channel-error bound epsilon (same unit as |h|)
+  // The position block of M[n|n-1] [m^2] (`--mpp xx,xy,yy`): eval then
+  // reports pcrb_m2 = trace((M_pos^-1 + P)^-1) (SPEC section 5, "Objective").
+  std::optional<Mat2> mpp_m2;
 };
 
 // Every quantity of SPEC sections 2 and 4 at the geometry. Non-finite values
@@ -28,6 +31,12 @@ nlohmann::json Evaluate(const Scenario& s, const EvalInput& in);
 // Parses "X,Y" into a vector; false with a message naming `arg` otherwise.
 bool ParseVec2(const std::string& text, const std::string& arg, Vec2* out,
                std::string* why);
+
+// Parses "XX,XY,YY" into a symmetric 2x2 covariance block [m^2]; false with a
+// message naming `arg` unless the three numbers are finite and the block is
+// positive definite (XX > 0, YY > 0, XX YY > XY^2: its inverse is A).
+bool ParseCovBlock(const std::string& text, const std::string& arg, Mat2* out,
+                   std::string* why);
 
 // Parses a gamma_c argument: a finite number [dB] or "off".
 bool ParseGammaC(const std::string& text, const std::string& arg,
@@ -44,6 +53,8 @@ struct EvalArgs {
   std::string scenario_path;
   std::string gamma_text;  // "" = the scenario's
   std::string pt_text;     // "" = the scenario's
+  std::string objective_text;  // "" = the scenario's; crb | pcrb
+  std::string mpp_text;        // "" = none; "XX,XY,YY" [m^2]
 };
 
 }  // namespace bisac

@@ -78,8 +78,7 @@ RunStatus CalibratePsi(const Scenario& scenario_in, const PsiCalibrationOptions&
   result.slots = opt.trials * static_cast<std::uint64_t>(scenario.num_slots - 1);
   result.histogram = RatioHistogram().Describe();
 
-  SchemeConfig scheme;
-  scheme.scheme = Scheme::kManeuverable;
+  const SchemeConfig scheme{"maneuverable"};
   double psi = scenario.psi;
   for (int k = 0; k < opt.max_iterations; ++k) {
     scenario.psi = psi;

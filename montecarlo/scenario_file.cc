@@ -92,6 +92,7 @@ const std::vector<Field>& Fields() {
       BISAC_INT(sca_max_iterations, "an integer >= 1"),
       BISAC_REAL(sca_rel_tolerance, "a number in (0, 1)"),
       BISAC_CHOICE(sca_surrogate, "\"proximal\" or \"letter\""),
+      BISAC_CHOICE(objective, "\"crb\" or \"pcrb\""),
   };
   return fields;
 }

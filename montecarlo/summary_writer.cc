@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "core/planner_registry.h"
 #include "montecarlo/atomic_file.h"
 #include "montecarlo/build_info.h"
 #include "montecarlo/episode_command.h"
@@ -13,8 +14,10 @@
 namespace bisac {
 namespace {
 
+// The planner's summary.csv `fixed` column (core/planner_registry.h).
 std::string FixedText(const SchemeConfig& s) {
-  return s.scheme == Scheme::kSemiDynamic ? std::string(ToString(s.fixed)) : "none";
+  const PlannerInfo* info = FindPlanner(s.planner);
+  return info != nullptr ? info->fixed : "none";
 }
 
 std::string SlotText(int slot) { return slot == 0 ? "all" : std::to_string(slot); }

@@ -51,3 +51,12 @@ bisac_add_test(cli_bad_input_test)
 add_dependencies(cli_bad_input_test bisac)  # runs the binary
 bisac_add_test(faults_test)
 add_dependencies(faults_test bisac)  # runs the binary
+# Planners (issue 13).
+bisac_add_test(planner_test)
+bisac_add_test(geometric_planner_test)
+# docs/extending.md's example planner, linked into a bisac binary of its own.
+add_executable(bisac_example_planner ${PROJECT_SOURCE_DIR}/montecarlo/bisac_main.cc
+                                     ${PROJECT_SOURCE_DIR}/examples/planner/toward_target_planner.cc)
+target_link_libraries(bisac_example_planner PRIVATE bisac::montecarlo CLI11::CLI11)
+bisac_add_test(example_planner_test)
+add_dependencies(example_planner_test bisac bisac_example_planner)  # runs both binaries

@@ -71,8 +71,7 @@ TEST(CalibrationTest, CalibratedPsiCoversPOutOfSample) {
   // sampling error of the new estimate (se2): 3 sqrt(se1^2 + se2^2).
   Scenario s;
   s.psi = c.psi;
-  SchemeConfig m;
-  m.scheme = Scheme::kManeuverable;
+  const SchemeConfig m{"maneuverable"};
   const Episode episode(s, m);
   RunningMean coverage;
   for (std::uint64_t t = 0; t < kTrials; ++t) {

@@ -367,11 +367,8 @@ TEST(RobustnessTest, EpisodesOverTheWholeAllowedRangeStayFinite) {
   constexpr int kEpisodes = 3000;
   Generator gen(Seed(20261213, 1));
   int failures = 0, invalid = 0, slots = 0, unbounded = 0, infeasible = 0;
-  const SchemeConfig schemes[] = {{Scheme::kStatic, FixedPlacement::kF1},
-                                  {Scheme::kSemiDynamic, FixedPlacement::kF1},
-                                  {Scheme::kSemiDynamic, FixedPlacement::kF2},
-                                  {Scheme::kManeuverable, FixedPlacement::kF1},
-                                  {Scheme::kNonRobust, FixedPlacement::kF1}};
+  const SchemeConfig schemes[] = {{"static"},       {"semi_dynamic_f1"}, {"semi_dynamic_f2"},
+                                  {"maneuverable"}, {"non_robust"},      {"geometric"}};
   for (int i = 0; i < kEpisodes && failures < 20; ++i) {
     Scenario s;
     s.num_slots = 2 + gen.Pick(4);
@@ -392,7 +389,7 @@ TEST(RobustnessTest, EpisodesOverTheWholeAllowedRangeStayFinite) {
       EXPECT_FALSE(why.empty());
       continue;
     }
-    const SchemeConfig& scheme = schemes[i % 5];
+    const SchemeConfig& scheme = schemes[i % 6];
     const std::vector<SlotRecord> records = Episode(s, scheme).Run(/*seed=*/7, /*trial=*/static_cast<std::uint64_t>(i));
     auto fail = [&](int slot, const std::string& what) {
       ++failures;

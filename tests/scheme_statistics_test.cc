@@ -39,14 +39,13 @@ void ExpectClose(double got, double want, const char* what, int slot) {
   EXPECT_NEAR(got, want, 1e-10 * std::max(1.0, std::abs(want))) << what << " slot " << slot;
 }
 
-class SchemeStatisticsTest : public ::testing::TestWithParam<Scheme> {};
+class SchemeStatisticsTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SchemeStatisticsTest, MatchesBruteForceOverStoredEpisodes) {
   Scenario s;
   s.num_slots = 12;
   s.snr_threshold_db = 30.0;  // static: outage in about a third of the slots
-  SchemeConfig scheme;
-  scheme.scheme = GetParam();
+  const SchemeConfig scheme{GetParam()};
   const Episode episode(s, scheme);
   const int trials = 150;  // blocks of 64, 64 and 22, as the runner cuts them
   const std::uint64_t seed = 5;
@@ -164,10 +163,8 @@ TEST_P(SchemeStatisticsTest, MatchesBruteForceOverStoredEpisodes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Schemes, SchemeStatisticsTest,
-                         ::testing::Values(Scheme::kStatic, Scheme::kManeuverable),
-                         [](const ::testing::TestParamInfo<Scheme>& i) {
-                           return std::string(ToString(i.param));
-                         });
+                         ::testing::Values("static", "maneuverable"),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 TEST(SchemeStatisticsOffTest, OutageIsNanWhenTheThresholdIsOff) {
   Scenario s;
