@@ -1,0 +1,152 @@
+#!/usr/bin/env python3
+"""The planners table and figure (issue 13) from the planners campaign alone.
+
+    python3 results/plot_planners.py [--run results/planners] [--out results]
+
+Input (written by `bisac run montecarlo/campaigns/planners.toml`):
+RUN/summary.csv, RUN/trials.csv (per_trial = true), RUN/meta.json.
+Outputs (overwritten, temp file + rename): OUT/tables/planners.md,
+OUT/tables/planners.csv, OUT/figures/planners.png and .pdf (3.5 in wide,
+vector PDF, commit / seed / trials in the PDF metadata).
+
+The pcrb-vs-crb column is paired: both objectives run on the same draws
+(common random numbers), so the difference of the per-trial position MSE
+(mean over slots 2..N) is averaged over trials and given with its 95 %
+normal interval (mean +- 1.96 sd / sqrt(trials)).
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+matplotlib.rcParams["pdf.fonttype"] = 42  # embed TrueType fonts
+import matplotlib.pyplot as plt  # noqa: E402
+
+SCHEMES = ["maneuverable", "semi_dynamic_f1", "semi_dynamic_f2", "geometric"]
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def write_atomically(path, text):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+    print("wrote", path)
+
+
+def save(fig, stem, meta):
+    """PNG and vector PDF (the lead unifies this with results/figstyle.py)."""
+    os.makedirs(os.path.dirname(stem), exist_ok=True)
+    info = {"Title": "bisac planners", "Subject":
+            f"commit {meta.get('git_commit', '?')}, seed {meta.get('seed', '?')}, "
+            f"trials {meta.get('trials', '?')}"}
+    for ext in ("png", "pdf"):
+        tmp = f"{stem}.tmp.{ext}"
+        fig.savefig(tmp, dpi=200, bbox_inches="tight",
+                    metadata=info if ext == "pdf" else {"Description": info["Subject"]})
+        os.replace(tmp, f"{stem}.{ext}")
+        print("wrote", f"{stem}.{ext}")
+    plt.close(fig)
+
+
+def paired_difference(trials, scheme, gamma):
+    """Mean and 95 % half-width of mse(pcrb) - mse(crb) over the shared trials."""
+    by = {}
+    for r in trials:
+        if r["scheme"] == scheme and r["snr_threshold_db"] == gamma:
+            by.setdefault(r["objective"], {})[r["trial"]] = float(r["mse_pos_m2"])
+    crb, pcrb = by.get("crb", {}), by.get("pcrb", {})
+    d = [pcrb[t] - crb[t] for t in crb if t in pcrb]
+    if len(d) < 2:
+        return float("nan"), float("nan")
+    mean = sum(d) / len(d)
+    sd = math.sqrt(sum((x - mean) ** 2 for x in d) / (len(d) - 1))
+    return mean, 1.96 * sd / math.sqrt(len(d))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--run", default="results/planners")
+    ap.add_argument("--out", default="results")
+    a = ap.parse_args()
+    summary = [r for r in read_csv(os.path.join(a.run, "summary.csv")) if r["slot"] == "all"]
+    trials = read_csv(os.path.join(a.run, "trials.csv"))
+    with open(os.path.join(a.run, "meta.json")) as f:
+        meta = json.load(f)
+    meta.setdefault("seed", meta.get("campaign", {}).get("seed", "?"))
+    meta.setdefault("trials", meta.get("campaign", {}).get("trials", "?"))
+    gammas = sorted({r["snr_threshold_db"] for r in summary}, key=float)
+
+    head = ["scheme", "gamma_c_db", "objective", "trials", "rmse_pos_m", "rmse_pos_lo_m",
+            "rmse_pos_hi_m", "crb_true_m2", "outage", "infeasible_slots",
+            "dmse_pcrb_minus_crb_m2", "dmse_ci95_m2"]
+    rows = []
+    for scheme in SCHEMES:
+        for g in gammas:
+            for obj in ("crb", "pcrb"):
+                sel = [r for r in summary if r["scheme"] == scheme and
+                       r["snr_threshold_db"] == g and r["objective"] == obj]
+                if not sel:
+                    continue
+                r = sel[0]
+                d, hw = paired_difference(trials, scheme, g) if obj == "pcrb" else ("", "")
+                rows.append([scheme, g, obj, r["trials"], r["rmse_pos_m"], r["rmse_pos_lo_m"],
+                             r["rmse_pos_hi_m"], r["crb_true_m2"], r["outage"],
+                             r["infeasible_slots"], d, hw])
+    write_atomically(os.path.join(a.out, "tables", "planners.csv"),
+                     ",".join(head) + "\n" + "".join(",".join(map(str, r)) + "\n" for r in rows))
+
+    def f(x, spec):
+        return "" if x == "" else format(float(x), spec)
+
+    md = ["# Planners: crb vs pcrb objective, and the geometric baseline", "",
+          f"`bisac run montecarlo/campaigns/planners.toml` (commit "
+          f"{meta.get('git_commit', '?')[:10]}, seed {meta['seed']}, {meta['trials']} trials "
+          "per point, psi calibrated per point). RMSE: position, mean over slots 2..N, 95 % "
+          "interval. dMSE: paired mean of per-trial MSE(pcrb) - MSE(crb) on the same draws, "
+          "+- its 95 % half-width (negative: pcrb better).", "",
+          "| scheme | γc [dB] | objective | RMSE [m] (95 % CI) | CRB(u) [m²] | outage | "
+          "infeasible slots | dMSE pcrb-crb [m²] |",
+          "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        dm = "" if r[10] == "" else f"{float(r[10]):+.4f} ± {float(r[11]):.4f}"
+        md.append(f"| {r[0]} | {r[1]} | {r[2]} | {f(r[4], '.4f')} [{f(r[5], '.4f')}, "
+                  f"{f(r[6], '.4f')}] | {f(r[7], '.4g')} | {f(r[8], '.3f')} | {r[9]} | {dm} |")
+    write_atomically(os.path.join(a.out, "tables", "planners.md"), "\n".join(md) + "\n")
+
+    fig, axes = plt.subplots(1, len(gammas), figsize=(3.5, 2.4), sharey=True, squeeze=False)
+    colors = {"crb": "tab:blue", "pcrb": "tab:orange"}
+    for ax, g in zip(axes[0], gammas):
+        for k, scheme in enumerate(SCHEMES):
+            for j, obj in enumerate(("crb", "pcrb")):
+                sel = [r for r in rows if r[0] == scheme and r[1] == g and r[2] == obj]
+                if not sel:
+                    continue
+                r = sel[0]
+                y, lo, hi = float(r[4]), float(r[5]), float(r[6])
+                ax.errorbar(k + (j - 0.5) * 0.3, y, yerr=[[y - lo], [hi - y]], fmt="o", ms=3,
+                            color=colors[obj], capsize=2,
+                            label=obj if (k == 0 and ax is axes[0][0]) else None)
+        ax.set_yscale("log")
+        ax.set_xticks(range(len(SCHEMES)))
+        ax.set_xticklabels(["man.", "semi f1", "semi f2", "geom."], fontsize=6, rotation=30)
+        ax.set_title(f"γc = {g} dB", fontsize=7)
+        ax.tick_params(labelsize=6)
+    axes[0][0].set_ylabel("position RMSE [m]", fontsize=7)
+    axes[0][0].legend(fontsize=6, frameon=False)
+    fig.tight_layout()
+    save(fig, os.path.join(a.out, "figures", "planners"), meta)
+
+
+if __name__ == "__main__":
+    main()
