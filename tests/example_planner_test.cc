@@ -25,7 +25,7 @@ using testing::WriteText;
 
 const std::string kExample = BISAC_BINARY_DIR "/tests/bisac_example_planner";
 
-int Run(const std::string& binary, std::vector<std::string> args, const ScratchDir& dir,
+int RunBinary(const std::string& binary, std::vector<std::string> args, const ScratchDir& dir,
         std::string* err) {
   args.insert(args.begin(), binary);
   Child child(args, dir / "stderr.txt");
@@ -45,7 +45,7 @@ std::size_t Column(const std::vector<std::string>& header, const std::string& na
 TEST(ExamplePlanner, RunsAsAnEpisodeOfTheExtendedBinary) {
   ScratchDir dir("example_planner");
   std::string err;
-  ASSERT_EQ(Run(kExample, {"episode", "--scheme", "toward_target", "--seed", "1", "--trace",
+  ASSERT_EQ(RunBinary(kExample, {"episode", "--scheme", "toward_target", "--seed", "1", "--trace",
                            dir / "t.csv"},
                 dir, &err),
             0)
@@ -68,7 +68,7 @@ TEST(ExamplePlanner, RunsAsAnEpisodeOfTheExtendedBinary) {
     }
   }
   // The stock binary has no such planner.
-  EXPECT_EQ(Run(testing::BisacBinary(),
+  EXPECT_EQ(RunBinary(testing::BisacBinary(),
                 {"episode", "--scheme", "toward_target", "--trace", dir / "u.csv"}, dir, &err),
             2);
   EXPECT_NE(err.find("--scheme = 'toward_target': must be semi_dynamic or one of static,"),
@@ -96,10 +96,10 @@ snr_threshold_db = [25, 38]
   WriteText(dir / "both.toml", with(R"("maneuverable", "toward_target")"));
   WriteText(dir / "one.toml", with(R"("maneuverable")"));
   std::string err;
-  ASSERT_EQ(Run(kExample, {"run", dir / "both.toml", "--out", dir / "both", "--quiet"}, dir, &err),
+  ASSERT_EQ(RunBinary(kExample, {"run", dir / "both.toml", "--out", dir / "both", "--quiet"}, dir, &err),
             0)
       << err;
-  ASSERT_EQ(Run(testing::BisacBinary(), {"run", dir / "one.toml", "--out", dir / "one", "--quiet"},
+  ASSERT_EQ(RunBinary(testing::BisacBinary(), {"run", dir / "one.toml", "--out", dir / "one", "--quiet"},
                 dir, &err),
             0)
       << err;
