@@ -112,7 +112,7 @@ def main():
     md = ["# Planners: crb vs pcrb objective, and the geometric baseline", "",
           f"`bisac run montecarlo/campaigns/planners.toml` (commit "
           f"{meta.get('git_commit', '?')[:10]}, seed {meta['seed']}, {meta['trials']} trials "
-          "per point, psi calibrated per point). RMSE: position, mean over slots 2..N, 95 % "
+          f"per point, psi {meta.get('psi_used', '?')} ({meta.get('psi_source', '?')})). RMSE: position, mean over slots 2..N, 95 % "
           "interval. dMSE: paired mean of per-trial MSE(pcrb) - MSE(crb) on the same draws, "
           "+- its 95 % half-width (negative: pcrb better).", "",
           "| scheme | γc [dB] | objective | RMSE [m] (95 % CI) | CRB(u) [m²] | outage | "

@@ -31,3 +31,7 @@ echo "== the paper campaign (montecarlo/campaigns/paper.toml)"
 echo "== figures and tables"
 PY=$(bash scripts/find_python.sh)
 "$PY" results/plot.py --run results/paper --out results
+
+echo "== the planners campaign (montecarlo/campaigns/planners.toml): crb vs pcrb, geometric"
+"$BISAC" run montecarlo/campaigns/planners.toml --out results/planners
+"$PY" results/plot_planners.py --run results/planners --out results
