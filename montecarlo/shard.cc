@@ -72,11 +72,13 @@ void PutSlotRecord(std::string* out, const SlotRecord& r) {
   PutMatrix(out, r.q.q1);
   PutMatrix(out, r.q.q2);
   for (double v : {r.crb_pred_m2, r.crb_true_m2, r.fim_true.pa, r.fim_true.pb, r.fim_true.pc,
-                   r.snr_db, r.snr_worst_db, r.eps, r.dh_norm, r.h_hat_norm}) {
+                   r.snr_db, r.snr_worst_db, r.eps, r.dh_norm, r.h_hat_norm,
+                   r.violation_m, r.objective_value}) {
     codec::PutDouble(out, v);
   }
   codec::PutVarint(out, static_cast<std::uint64_t>(r.sca_iters));
   codec::PutVarint(out, r.feasible ? 1 : 0);
+  codec::PutVarint(out, static_cast<std::uint64_t>(r.unmet));
   codec::PutDouble(out, r.solve_us);
   codec::PutDouble(out, r.nees);
   codec::PutVarint(out, r.crb_history_m2.size());
@@ -93,15 +95,18 @@ bool GetSlotRecord(std::string_view* in, SlotRecord* r) {
   }
   for (double* v : {&r->crb_pred_m2, &r->crb_true_m2, &r->fim_true.pa, &r->fim_true.pb,
                     &r->fim_true.pc, &r->snr_db, &r->snr_worst_db, &r->eps, &r->dh_norm,
-                    &r->h_hat_norm}) {
+                    &r->h_hat_norm, &r->violation_m, &r->objective_value}) {
     if (!codec::GetDouble(in, v)) return false;
   }
+  std::uint64_t unmet = 0;
   if (!codec::GetInt(in, &r->sca_iters) || !codec::GetVarint(in, &feasible) || feasible > 1 ||
+      !codec::GetVarint(in, &unmet) || unmet > static_cast<std::uint64_t>(SlotConstraint::kSnr) ||
       !codec::GetDouble(in, &r->solve_us) || !codec::GetDouble(in, &r->nees) ||
       !codec::GetVarint(in, &n_hist) || n_hist > in->size() / 8) {
     return false;
   }
   r->feasible = feasible == 1;
+  r->unmet = static_cast<SlotConstraint>(unmet);
   r->crb_history_m2.resize(static_cast<std::size_t>(n_hist));
   for (double& v : r->crb_history_m2) {
     if (!codec::GetDouble(in, &v)) return false;
