@@ -52,7 +52,7 @@ def save(fig, stem, meta):
             f"trials {meta.get('trials', '?')}"}
     for ext in ("png", "pdf"):
         tmp = f"{stem}.tmp.{ext}"
-        fig.savefig(tmp, dpi=200, bbox_inches="tight",
+        fig.savefig(tmp, dpi=200,
                     metadata=info if ext == "pdf" else {"Description": info["Subject"]})
         os.replace(tmp, f"{stem}.{ext}")
         print("wrote", f"{stem}.{ext}")
