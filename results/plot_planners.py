@@ -59,14 +59,15 @@ def save(fig, stem, meta):
     plt.close(fig)
 
 
-def paired_difference(trials, scheme, gamma):
-    """Mean and 95 % half-width of mse(pcrb) - mse(crb) over the shared trials."""
+def paired_difference(trials, a, b, gamma):
+    """Mean and 95 % half-width of mse(a) - mse(b) over the shared trials;
+    a and b are (scheme, objective)."""
     by = {}
     for r in trials:
-        if r["scheme"] == scheme and r["snr_threshold_db"] == gamma:
-            by.setdefault(r["objective"], {})[r["trial"]] = float(r["mse_pos_m2"])
-    crb, pcrb = by.get("crb", {}), by.get("pcrb", {})
-    d = [pcrb[t] - crb[t] for t in crb if t in pcrb]
+        if r["snr_threshold_db"] == gamma:
+            by.setdefault((r["scheme"], r["objective"]), {})[r["trial"]] = float(r["mse_pos_m2"])
+    ma, mb = by.get(a, {}), by.get(b, {})
+    d = [ma[t] - mb[t] for t in mb if t in ma]
     if len(d) < 2:
         return float("nan"), float("nan")
     mean = sum(d) / len(d)
@@ -89,7 +90,8 @@ def main():
 
     head = ["scheme", "gamma_c_db", "objective", "trials", "rmse_pos_m", "rmse_pos_lo_m",
             "rmse_pos_hi_m", "crb_true_m2", "outage", "infeasible_slots",
-            "dmse_pcrb_minus_crb_m2", "dmse_ci95_m2"]
+            "dmse_pcrb_minus_crb_m2", "dmse_ci95_m2", "dmse_minus_maneuverable_m2",
+            "dmse_minus_maneuverable_ci95_m2"]
     rows = []
     for scheme in SCHEMES:
         for g in gammas:
@@ -99,10 +101,13 @@ def main():
                 if not sel:
                     continue
                 r = sel[0]
-                d, hw = paired_difference(trials, scheme, g) if obj == "pcrb" else ("", "")
+                d, hw = (paired_difference(trials, (scheme, "pcrb"), (scheme, "crb"), g)
+                         if obj == "pcrb" else ("", ""))
+                dm, hm = (paired_difference(trials, (scheme, obj), ("maneuverable", obj), g)
+                          if scheme != "maneuverable" else ("", ""))
                 rows.append([scheme, g, obj, r["trials"], r["rmse_pos_m"], r["rmse_pos_lo_m"],
                              r["rmse_pos_hi_m"], r["crb_true_m2"], r["outage"],
-                             r["infeasible_slots"], d, hw])
+                             r["infeasible_slots"], d, hw, dm, hm])
     write_atomically(os.path.join(a.out, "tables", "planners.csv"),
                      ",".join(head) + "\n" + "".join(",".join(map(str, r)) + "\n" for r in rows))
 
@@ -114,14 +119,17 @@ def main():
           f"{meta.get('git_commit', '?')[:10]}, seed {meta['seed']}, {meta['trials']} trials "
           f"per point, psi {meta.get('psi_used', '?')} ({meta.get('psi_source', '?')})). RMSE: position, mean over slots 2..N, 95 % "
           "interval. dMSE: paired mean of per-trial MSE(pcrb) - MSE(crb) on the same draws, "
-          "+- its 95 % half-width (negative: pcrb better).", "",
+          "+- its 95 % half-width (negative: pcrb better); dMSE vs man.: the same for "
+          "MSE(scheme) - MSE(maneuverable) at the same objective (positive: the SCA's "
+          "maneuverable scheme better).", "",
           "| scheme | γc [dB] | objective | RMSE [m] (95 % CI) | CRB(u) [m²] | outage | "
-          "infeasible slots | dMSE pcrb-crb [m²] |",
-          "|---|---|---|---|---|---|---|---|"]
+          "infeasible slots | dMSE pcrb-crb [m²] | dMSE vs man. [m²] |",
+          "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        dm = "" if r[10] == "" else f"{float(r[10]):+.4f} ± {float(r[11]):.4f}"
+        dm = "" if r[10] == "" else f"{float(r[10]):+.3g} ± {float(r[11]):.2g}"
+        dv = "" if r[12] == "" else f"{float(r[12]):+.5g} ± {float(r[13]):.2g}"
         md.append(f"| {r[0]} | {r[1]} | {r[2]} | {f(r[4], '.4f')} [{f(r[5], '.4f')}, "
-                  f"{f(r[6], '.4f')}] | {f(r[7], '.4g')} | {f(r[8], '.3f')} | {r[9]} | {dm} |")
+                  f"{f(r[6], '.4f')}] | {f(r[7], '.4g')} | {f(r[8], '.3f')} | {r[9]} | {dm} | {dv} |")
     write_atomically(os.path.join(a.out, "tables", "planners.md"), "\n".join(md) + "\n")
 
     fig, axes = plt.subplots(1, len(gammas), figsize=(3.5, 2.4), sharey=True, squeeze=False)
