@@ -37,3 +37,7 @@ echo "== filter consistency, EKF against IEKF (montecarlo/campaigns/consistency.
 echo "== figures and tables"
 PY=$(bash scripts/find_python.sh)
 "$PY" results/plot.py --run results/paper --consistency results/consistency --out results
+
+echo "== the planners campaign (montecarlo/campaigns/planners.toml): crb vs pcrb, geometric"
+"$BISAC" run montecarlo/campaigns/planners.toml --out results/planners
+"$PY" results/plot_planners.py --run results/planners --out results

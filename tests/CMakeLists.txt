@@ -94,3 +94,12 @@ if(BISAC_TEST_PYTHON3)
   add_test(NAME docs_commands.unlisted COMMAND ${BISAC_DOCS_TEST} --unlisted ${BISAC_DOCS_PAGES})
   set_tests_properties(docs_commands.unlisted PROPERTIES SKIP_RETURN_CODE 77 LABELS docs)
 endif()
+# Planners (issue 13).
+bisac_add_test(planner_test)
+bisac_add_test(geometric_planner_test)
+# docs/extending.md's example planner, linked into a bisac binary of its own.
+add_executable(bisac_example_planner ${PROJECT_SOURCE_DIR}/montecarlo/bisac_main.cc
+                                     ${PROJECT_SOURCE_DIR}/examples/planner/toward_target_planner.cc)
+target_link_libraries(bisac_example_planner PRIVATE bisac::montecarlo CLI11::CLI11)
+bisac_add_test(example_planner_test)
+add_dependencies(example_planner_test bisac bisac_example_planner)  # runs both binaries
