@@ -21,18 +21,11 @@ import json
 import math
 import os
 
-import matplotlib
-
-matplotlib.use("Agg")
-matplotlib.rcParams["pdf.fonttype"] = 42  # embed TrueType fonts
-import matplotlib.pyplot as plt  # noqa: E402
+from campaign_data import read_csv  # noqa: E402
+import figstyle  # noqa: E402  (results/figstyle.py: IEEE sizes, PNG + PDF with metadata)
+from table import Column, Table  # noqa: E402  (Markdown, CSV and booktabs LaTeX from one table)
 
 SCHEMES = ["maneuverable", "semi_dynamic_f1", "semi_dynamic_f2", "geometric"]
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def write_atomically(path, text):
@@ -42,21 +35,6 @@ def write_atomically(path, text):
         f.write(text)
     os.replace(tmp, path)
     print("wrote", path)
-
-
-def save(fig, stem, meta):
-    """PNG and vector PDF (the lead unifies this with results/figstyle.py)."""
-    os.makedirs(os.path.dirname(stem), exist_ok=True)
-    info = {"Title": "bisac planners", "Subject":
-            f"commit {meta.get('git_commit', '?')}, seed {meta.get('seed', '?')}, "
-            f"trials {meta.get('trials', '?')}"}
-    for ext in ("png", "pdf"):
-        tmp = f"{stem}.tmp.{ext}"
-        fig.savefig(tmp, dpi=200,
-                    metadata=info if ext == "pdf" else {"Description": info["Subject"]})
-        os.replace(tmp, f"{stem}.{ext}")
-        print("wrote", f"{stem}.{ext}")
-    plt.close(fig)
 
 
 def paired_difference(trials, a, b, gamma):
@@ -108,11 +86,25 @@ def main():
                 rows.append([scheme, g, obj, r["trials"], r["rmse_pos_m"], r["rmse_pos_lo_m"],
                              r["rmse_pos_hi_m"], r["crb_true_m2"], r["outage"],
                              r["infeasible_slots"], d, hw, dm, hm])
-    write_atomically(os.path.join(a.out, "tables", "planners.csv"),
-                     ",".join(head) + "\n" + "".join(",".join(map(str, r)) + "\n" for r in rows))
-
-    def f(x, spec):
-        return "" if x == "" else format(float(x), spec)
+    table = Table("planners", "Planners: crb vs pcrb objective, and the geometric baseline", [
+        Column("scheme", "scheme", ["scheme"], kind="text"),
+        Column("γc [dB]", "$\\gamma_c$ [dB]", ["gamma_c_db"], kind="text"),
+        Column("objective", "objective", ["objective"], kind="text"),
+        Column("RMSE [m]", "RMSE [m]", ["rmse_pos_m"]),
+        Column("95 % CI [m]", "RMSE 95\\,\\% CI [m]", ["rmse_pos_lo_m", "rmse_pos_hi_m"],
+               kind="interval"),
+        Column("CRB(u) [m²]", "CRB$(u)$ [m$^2$]", ["crb_true_m2"]),
+        Column("outage", "outage", ["outage"], digits=3),
+        Column("infeasible slots", "infeasible slots", ["infeasible_slots"], kind="int"),
+        Column("dMSE pcrb-crb [m²]", "$\\Delta$MSE pcrb$-$crb [m$^2$]",
+               ["dmse_pcrb_minus_crb_m2", "dmse_ci95_m2"], digits=3, kind="pm"),
+        Column("dMSE vs man. [m²]", "$\\Delta$MSE vs man. [m$^2$]",
+               ["dmse_minus_maneuverable_m2", "dmse_minus_maneuverable_ci95_m2"], digits=5,
+               kind="pm")])
+    for r in rows:
+        table.add({k: ("nan" if v == "" else str(v)) for k, v in zip(head, r)})
+    table.write(os.path.join(a.out, "tables"),
+                f"montecarlo/campaigns/planners.toml, seed {meta['seed']}, {meta['trials']} trials")
 
     md = ["# Planners: crb vs pcrb objective, and the geometric baseline", "",
           f"`bisac run montecarlo/campaigns/planners.toml` (commit "
@@ -121,18 +113,11 @@ def main():
           "interval. dMSE: paired mean of per-trial MSE(pcrb) - MSE(crb) on the same draws, "
           "+- its 95 % half-width (negative: pcrb better); dMSE vs man.: the same for "
           "MSE(scheme) - MSE(maneuverable) at the same objective (positive: the SCA's "
-          "maneuverable scheme better).", "",
-          "| scheme | γc [dB] | objective | RMSE [m] (95 % CI) | CRB(u) [m²] | outage | "
-          "infeasible slots | dMSE pcrb-crb [m²] | dMSE vs man. [m²] |",
-          "|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        dm = "" if r[10] == "" else f"{float(r[10]):+.3g} ± {float(r[11]):.2g}"
-        dv = "" if r[12] == "" else f"{float(r[12]):+.5g} ± {float(r[13]):.2g}"
-        md.append(f"| {r[0]} | {r[1]} | {r[2]} | {f(r[4], '.4f')} [{f(r[5], '.4f')}, "
-                  f"{f(r[6], '.4f')}] | {f(r[7], '.4g')} | {f(r[8], '.3f')} | {r[9]} | {dm} | {dv} |")
+          "maneuverable scheme better). LaTeX: results/tables/planners.tex.", ""]
+    md += table.markdown()
     write_atomically(os.path.join(a.out, "tables", "planners.md"), "\n".join(md) + "\n")
 
-    fig, axes = plt.subplots(1, len(gammas), figsize=(3.5, 2.4), sharey=True, squeeze=False)
+    fig, axes = figstyle.figure("column", 2.4, 1, len(gammas), sharey=True, squeeze=False)
     colors = {"crb": "tab:blue", "pcrb": "tab:orange"}
     for ax, g in zip(axes[0], gammas):
         for k, scheme in enumerate(SCHEMES):
@@ -147,13 +132,12 @@ def main():
                             label=obj if (k == 0 and ax is axes[0][0]) else None)
         ax.set_yscale("log")
         ax.set_xticks(range(len(SCHEMES)))
-        ax.set_xticklabels(["man.", "semi f1", "semi f2", "geom."], fontsize=6, rotation=30)
-        ax.set_title(f"γc = {g} dB", fontsize=7)
-        ax.tick_params(labelsize=6)
-    axes[0][0].set_ylabel("position RMSE [m]", fontsize=7)
-    axes[0][0].legend(fontsize=6, frameon=False)
-    fig.tight_layout()
-    save(fig, os.path.join(a.out, "figures", "planners"), meta)
+        ax.set_xticklabels(["man.", "semi f1", "semi f2", "geom."], rotation=30)
+        ax.set_title(f"γc = {g} dB")
+    axes[0][0].set_ylabel("position RMSE [m]")
+    axes[0][0].legend(frameon=False)
+    figstyle.save(fig, "planners", figstyle.run_meta(a.run), out_dir=os.path.join(a.out, "figures"),
+                  title="Position RMSE per planner and objective")
 
 
 if __name__ == "__main__":
