@@ -229,13 +229,7 @@ int main(int argc, char** argv) {
     bisac::Scenario s;
     if (!episode_args.Resolve(&s, &why)) return Usage("episode", why);
     bisac::SchemeConfig scheme;
-    if (!bisac::FromString(scheme_text, &scheme.scheme)) {
-      return Usage("episode", "--scheme = '" + scheme_text +
-                                  "': must be static, semi_dynamic, maneuverable or non_robust");
-    }
-    if (!bisac::FromString(fixed_text, &scheme.fixed)) {
-      return Usage("episode", "--fixed = '" + fixed_text + "': must be f1 or f2");
-    }
+    if (!bisac::ParseSchemeArgs(scheme_text, fixed_text, &scheme, &why)) return Usage("episode", why);
     const bisac::Episode runner(s, scheme);
     const std::vector<bisac::SlotRecord> slots = runner.Run(static_cast<std::uint64_t>(seed), static_cast<std::uint64_t>(trial));
     if (!bisac::WriteFileAtomically(trace_path, bisac::EpisodeCsv(slots), &why)) {
@@ -265,23 +259,9 @@ int main(int argc, char** argv) {
 
   if (run->parsed()) {
     bisac::Campaign campaign;
-    if (!bisac::LoadCampaignFile(campaign_path, &campaign, &why)) return Usage("run", why);
-    if (run_threads < 1) {
-      return Usage("run", "--threads = " + std::to_string(run_threads) + ": must be an integer >= 1");
+    if (!bisac::LoadRunCampaign({campaign_path, run_trials, run_seed, run_threads}, &campaign, &why)) {
+      return Usage("run", why);
     }
-    if (run_trials) {
-      if (*run_trials < 1) {
-        return Usage("run", "--trials = " + std::to_string(*run_trials) + ": must be an integer >= 1");
-      }
-      campaign.trials = static_cast<std::uint64_t>(*run_trials);
-    }
-    if (run_seed) {
-      if (*run_seed < 0) {
-        return Usage("run", "--seed = " + std::to_string(*run_seed) + ": must be an integer >= 0");
-      }
-      campaign.seed = static_cast<std::uint64_t>(*run_seed);
-    }
-    if (!campaign.IsValid(&why)) return Usage("run", why);
     if (!ProgressEveryIsValid(run_progress_s, &why)) return Usage("run", why);
     const std::string dir = out_dir.empty() ? campaign.output_dir : out_dir;
     if (!run_shard.empty() || run_mpi) {

@@ -7,6 +7,19 @@
 
 namespace bisac {
 
+bool ParseSchemeArgs(const std::string& scheme_text, const std::string& fixed_text,
+                     SchemeConfig* scheme, std::string* why) {
+  if (!FromString(scheme_text, &scheme->scheme)) {
+    *why = "--scheme = '" + scheme_text + "': must be static, semi_dynamic, maneuverable or non_robust";
+    return false;
+  }
+  if (!FromString(fixed_text, &scheme->fixed)) {
+    *why = "--fixed = '" + fixed_text + "': must be f1 or f2";
+    return false;
+  }
+  return true;
+}
+
 std::string EpisodeCsvHeader() {
   return "slot,t_s,x_m,y_m,vx_mps,vy_mps,xpred_m,ypred_m,mpred_fro,xhat_m,"
          "yhat_m,vxhat_mps,vyhat_mps,q1x_m,q1y_m,q2x_m,q2y_m,crb_pred_m2,"

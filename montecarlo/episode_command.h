@@ -9,6 +9,12 @@
 
 namespace bisac {
 
+// The --scheme and --fixed texts of `bisac episode` into a scheme. False with
+// *why = the command line's message (without "bisac episode: error: "); the
+// Python module (issue 14) turns its scheme text into a scheme here too.
+bool ParseSchemeArgs(const std::string& scheme_text, const std::string& fixed_text,
+                     SchemeConfig* scheme, std::string* why);
+
 // The trace header: the issue's columns, then extras (nees, h_hat_norm).
 std::string EpisodeCsvHeader();
 

@@ -125,35 +125,51 @@ void AddEvalOptions(CLI::App* cmd, EvalArgs* a) {
   cmd->add_option("--pt-dbm", a->pt_text, "transmit power Pt [dBm] (default: scenario)");
 }
 
-int RunEval(const EvalArgs& a, std::ostream& out, std::ostream& err) {
-  auto usage = [&err](const std::string& why) {
-    err << "bisac eval: error: " << why << "\n";
-    return 2;
-  };
-  std::string why;
-  Scenario s;
-  if (!a.scenario_path.empty() && !LoadScenarioFile(a.scenario_path, &s, &why)) {
-    return usage("--scenario: " + why);
+bool ResolveScenarioArgs(const std::string& scenario_path, const std::string& gamma_text,
+                         const std::string& pt_text, Scenario* s, std::string* why) {
+  if (!scenario_path.empty() && !LoadScenarioFile(scenario_path, s, why)) {
+    *why = "--scenario: " + *why;
+    return false;
   }
-  if (!a.gamma_text.empty() && !ParseGammaC(a.gamma_text, "--gamma-c-db", &s.snr_threshold_db, &why)) {
-    return usage(why);
+  if (!gamma_text.empty() && !ParseGammaC(gamma_text, "--gamma-c-db", &s->snr_threshold_db, why)) {
+    return false;
   }
-  if (!a.pt_text.empty()) {
+  if (!pt_text.empty()) {
     double pt = 0.0;
-    if (!ParseNumber(a.pt_text, &pt)) {
-      return usage("--pt-dbm = '" + a.pt_text + "': must be a finite number [dBm]");
+    if (!ParseNumber(pt_text, &pt)) {
+      *why = "--pt-dbm = '" + pt_text + "': must be a finite number [dBm]";
+      return false;
     }
-    s.tx_power_dbm = pt;
+    s->tx_power_dbm = pt;
   }
   std::string inner;
-  if (!s.IsValid(&inner)) return usage("scenario: " + inner);
-  EvalInput in;
-  if (!ParseVec2(a.u_text, "--u", &in.u_m, &why) || !ParseVec2(a.q1_text, "--q1", &in.q1_m, &why) ||
-      !ParseVec2(a.q2_text, "--q2", &in.q2_m, &why)) {
-    return usage(why);
+  if (!s->IsValid(&inner)) {
+    *why = "scenario: " + inner;
+    return false;
   }
-  if (!a.eps_text.empty() && (!ParseNumber(a.eps_text, &in.eps) || in.eps < 0.0)) {
-    return usage("--eps = '" + a.eps_text + "': must be a finite number >= 0");
+  return true;
+}
+
+bool ResolveEvalArgs(const EvalArgs& a, Scenario* s, EvalInput* in, std::string* why) {
+  if (!ResolveScenarioArgs(a.scenario_path, a.gamma_text, a.pt_text, s, why)) return false;
+  if (!ParseVec2(a.u_text, "--u", &in->u_m, why) || !ParseVec2(a.q1_text, "--q1", &in->q1_m, why) ||
+      !ParseVec2(a.q2_text, "--q2", &in->q2_m, why)) {
+    return false;
+  }
+  if (!a.eps_text.empty() && (!ParseNumber(a.eps_text, &in->eps) || in->eps < 0.0)) {
+    *why = "--eps = '" + a.eps_text + "': must be a finite number >= 0";
+    return false;
+  }
+  return true;
+}
+
+int RunEval(const EvalArgs& a, std::ostream& out, std::ostream& err) {
+  std::string why;
+  Scenario s;
+  EvalInput in;
+  if (!ResolveEvalArgs(a, &s, &in, &why)) {
+    err << "bisac eval: error: " << why << "\n";
+    return 2;
   }
   out << Evaluate(s, in).dump(2) << "\n";
   return 0;

@@ -51,6 +51,17 @@ namespace CLI { class App; }
 namespace bisac {
 
 void AddEvalOptions(CLI::App* cmd, EvalArgs* args);
+
+// The scenario options as text, over *s (the defaults, or what the caller set):
+// the scenario file, then gamma_c and Pt, then Scenario::IsValid. False with
+// *why = the command line's message (without "bisac eval: error: "). The
+// Python module (issue 14) resolves its arguments here too.
+bool ResolveScenarioArgs(const std::string& scenario_path, const std::string& gamma_text,
+                         const std::string& pt_text, Scenario* s, std::string* why);
+
+// Every `bisac eval` argument: the scenario (as above), the positions, eps.
+bool ResolveEvalArgs(const EvalArgs& args, Scenario* s, EvalInput* in, std::string* why);
+
 int RunEval(const EvalArgs& args, std::ostream& out, std::ostream& err);
 
 // The whole of `bisac eval ARGS...` (args exclude "bisac" and "eval"):

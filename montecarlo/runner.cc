@@ -279,6 +279,29 @@ bool SummaryFolder::Finish(CampaignSummary* summary, std::string* why) {
   return true;
 }
 
+bool LoadRunCampaign(const RunArgs& args, Campaign* campaign, std::string* why) {
+  if (!LoadCampaignFile(args.campaign_path, campaign, why)) return false;
+  if (args.threads < 1) {
+    *why = "--threads = " + std::to_string(args.threads) + ": must be an integer >= 1";
+    return false;
+  }
+  if (args.trials) {
+    if (*args.trials < 1) {
+      *why = "--trials = " + std::to_string(*args.trials) + ": must be an integer >= 1";
+      return false;
+    }
+    campaign->trials = static_cast<std::uint64_t>(*args.trials);
+  }
+  if (args.seed) {
+    if (*args.seed < 0) {
+      *why = "--seed = " + std::to_string(*args.seed) + ": must be an integer >= 0";
+      return false;
+    }
+    campaign->seed = static_cast<std::uint64_t>(*args.seed);
+  }
+  return campaign->IsValid(why);
+}
+
 RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
                       CampaignSummary* summary, std::string* why) {
   const auto start = std::chrono::steady_clock::now();

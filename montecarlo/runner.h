@@ -153,6 +153,20 @@ class SummaryFolder {
   std::vector<SchemeStatistics> total_;
 };
 
+// The arguments of `bisac run` that shape the campaign (issue 14: the command
+// line and the Python module check them here, with the same messages).
+struct RunArgs {
+  std::string campaign_path;
+  std::optional<std::int64_t> trials;  // signed: "-5" is an error, not 2^64 - 5
+  std::optional<std::int64_t> seed;
+  int threads = 2;
+};
+
+// Loads the campaign file, checks --threads, applies --trials and --seed and
+// checks the campaign. False with *why = the command line's message (without
+// "bisac run: error: ").
+bool LoadRunCampaign(const RunArgs& args, Campaign* campaign, std::string* why);
+
 // Runs the campaign (calibrating psi first when asked). kInterrupted when
 // options.stop was set: *summary is then incomplete and must not be written.
 RunStatus RunCampaign(const Campaign& campaign, const RunOptions& options,
