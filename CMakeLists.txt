@@ -10,6 +10,7 @@ option(BISAC_BUILD_TESTS "Build the GoogleTest suites under tests/" ON)
 option(BISAC_BUILD_BENCHMARKS "Build the Google Benchmark programs under bench/" ON)
 option(BISAC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (issue 6)" OFF)
 option(BISAC_BUILD_FUZZERS "Build the libFuzzer targets under fuzz/ (needs clang; issue 6)" OFF)
+option(BISAC_BUILD_PYTHON "Build the Python module under python/ when pybind11 is found (issue 14)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -22,13 +23,15 @@ find_package(fmt REQUIRED)
 # Random123 is header-only and ships no CMake config.
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 add_library(bisac_random123 INTERFACE)
-target_include_directories(bisac_random123 SYSTEM INTERFACE ${RANDOM123_INCLUDE_DIR})
+# Build tree only: an installed bisac finds the headers again (cmake/bisacConfig.cmake.in).
+target_include_directories(bisac_random123 SYSTEM INTERFACE $<BUILD_INTERFACE:${RANDOM123_INCLUDE_DIR}>)
 add_library(bisac::random123 ALIAS bisac_random123)
 
 # Warnings and standard per target (no global flags).
 add_library(bisac_options INTERFACE)
 target_compile_features(bisac_options INTERFACE cxx_std_20)
-target_compile_options(bisac_options INTERFACE -Wall -Wextra -Wpedantic)
+# Warnings for bisac's own code only, not for the users of an installed bisac.
+target_compile_options(bisac_options INTERFACE "$<BUILD_INTERFACE:-Wall;-Wextra;-Wpedantic>")
 add_library(bisac::options ALIAS bisac_options)
 if(BISAC_SANITIZE)
   set(BISAC_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
@@ -46,6 +49,11 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(montecarlo)
+# The Python module `bisac` (issue 14); not in sanitizer or fuzzer builds (an
+# instrumented extension does not load into an uninstrumented python3).
+if(BISAC_BUILD_PYTHON AND NOT BISAC_SANITIZE AND NOT BISAC_BUILD_FUZZERS)
+  add_subdirectory(python)
+endif()
 
 if(BISAC_BUILD_TESTS)
   enable_testing()
@@ -63,3 +71,6 @@ endif()
 if(BISAC_BUILD_FUZZERS OR BISAC_BUILD_TESTS)
   add_subdirectory(fuzz)
 endif()
+
+# `cmake --install`: headers, libraries, the binary, the CMake package (issue 14).
+include(cmake/BisacInstall.cmake)

@@ -15,7 +15,7 @@ add_library(bisac_core STATIC
   slot_problem.cc
 )
 add_library(bisac::core ALIAS bisac_core)
-target_include_directories(bisac_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(bisac_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)  # installed: cmake/BisacInstall.cmake
 target_link_libraries(bisac_core
   PUBLIC Eigen3::Eigen bisac::random123 bisac::options
   PRIVATE Ceres::ceres)

@@ -19,6 +19,8 @@ PACKAGES=(
   libnlopt-cxx-dev         # NLopt SLSQP: a peer in bench/
   python3-cvxopt           # cvxopt: the letter's conic route, a peer in bench/
   libopenmpi-dev openmpi-bin  # Open MPI: `bisac run --mpi` (BISAC_WITH_MPI, issue 7)
+  pybind11-dev python3-dev  # the Python module `bisac` (python/, issue 14)
+  python3-numpy python3-pytest  # its arrays and its tests
 )
 
 missing=()

@@ -51,3 +51,26 @@ bisac_add_test(cli_bad_input_test)
 add_dependencies(cli_bad_input_test bisac)  # runs the binary
 bisac_add_test(faults_test)
 add_dependencies(faults_test bisac)  # runs the binary
+# The installed CMake package and Python module (issue 14): install into a
+# temporary prefix, build and run examples/consumer against it.
+if(TARGET bisac_python)
+  set(BISAC_INSTALL_TEST_PYTHON ${BISAC_PYTHON_EXECUTABLE})
+endif()
+add_test(NAME install_consumer_test
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -DPYTHON=${BISAC_INSTALL_TEST_PYTHON}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install_consumer_test PROPERTIES TIMEOUT 300)
+# The Python module (issue 14): python/tests/test_*.py under pytest, with the
+# interpreter the module was built for (Debian's python3, python/CMakeLists.txt).
+if(TARGET bisac_python)
+  foreach(suite eval episode run examples)
+    add_test(NAME python_${suite}_test
+             COMMAND ${BISAC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${PROJECT_SOURCE_DIR}/python/tests/test_${suite}.py)
+    set_tests_properties(python_${suite}_test PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${BISAC_PYTHON_DIR};BISAC_BINARY=$<TARGET_FILE:bisac>;BISAC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()

@@ -1,0 +1,131 @@
+// bisac._bisac: the pybind11 extension behind the Python module `bisac`
+// (issue 14). Each function goes through the command line's own code path:
+// its argument checks (so a bad argument raises ValueError with the command
+// line's message), its model call and its writer (so the results are the
+// command line's, bit for bit). python/bisac/__init__.py turns the texts the
+// writers produce into numpy columns.
+#include <atomic>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "core/episode.h"
+#include "montecarlo/build_info.h"
+#include "montecarlo/episode_command.h"
+#include "montecarlo/eval_command.h"
+#include "montecarlo/runner.h"
+#include "montecarlo/summary_writer.h"
+#include "python/interruptible_call.h"
+#include "python/python_values.h"
+
+namespace py = pybind11;
+
+namespace bisac::python {
+namespace {
+
+// The defaults with `overrides` (a dict of scenario fields, or None) set; the
+// command line's scenario options then apply over it (ResolveScenarioArgs).
+Scenario WithOverrides(const py::object& overrides) {
+  Scenario s;
+  std::string why;
+  if (!overrides.is_none() && !ApplyScenarioOverrides(overrides.cast<py::dict>(), &s, &why)) {
+    throw py::value_error(why);
+  }
+  return s;
+}
+
+// `bisac eval`: the JSON object as a dict.
+py::object Eval(const std::string& u, const std::string& q1, const std::string& q2,
+                const std::string& eps, const std::string& gamma_text, const std::string& pt_text,
+                const std::string& scenario_path, const py::object& overrides) {
+  const EvalArgs a{u, q1, q2, eps, scenario_path, gamma_text, pt_text};
+  Scenario s = WithOverrides(overrides);
+  EvalInput in;
+  std::string why;
+  if (!ResolveEvalArgs(a, &s, &in, &why)) throw py::value_error(why);
+  return ToPython(Evaluate(s, in));
+}
+
+// CLI11's message for a negative --seed / --trial (kNonNegativeInteger).
+void CheckNonNegative(const char* option, std::int64_t v) {
+  if (v < 0) {
+    throw py::value_error(std::string(option) + ": '" + std::to_string(v) + "': must be an integer >= 0");
+  }
+}
+
+// `bisac episode`: the trace CSV text (EpisodeCsv), GIL released while it runs.
+std::string EpisodeTrace(const std::string& scheme_text, const std::string& fixed_text,
+                         std::int64_t seed, std::int64_t trial, const std::string& gamma_text,
+                         const std::string& pt_text, const std::string& scenario_path,
+                         const py::object& overrides) {
+  CheckNonNegative("--seed", seed);
+  CheckNonNegative("--trial", trial);
+  Scenario s = WithOverrides(overrides);
+  std::string why;
+  if (!ResolveScenarioArgs(scenario_path, gamma_text, pt_text, &s, &why)) throw py::value_error(why);
+  SchemeConfig scheme;
+  if (!ParseSchemeArgs(scheme_text, fixed_text, &scheme, &why)) throw py::value_error(why);
+  py::gil_scoped_release release;
+  const Episode episode(s, scheme);
+  return EpisodeCsv(episode.Run(static_cast<std::uint64_t>(seed), static_cast<std::uint64_t>(trial)));
+}
+
+// `bisac run`: (summary.csv text, meta.json as a dict, psi); with `out`, the
+// campaign's files are written there as the command line writes them.
+py::tuple Run(const std::string& campaign_path, std::optional<std::int64_t> trials,
+              std::optional<std::int64_t> seed, int threads, const std::string& out) {
+  Campaign campaign;
+  std::string why;
+  if (!LoadRunCampaign({campaign_path, trials, seed, threads}, &campaign, &why)) {
+    throw py::value_error(why);
+  }
+  std::atomic<int> stop{0};
+  RunOptions options;
+  options.threads = threads;
+  options.stop = &stop;
+  CampaignSummary summary;
+  RunStatus status = RunStatus::kOk;
+  CallInterruptibly([&] { status = RunCampaign(campaign, options, &summary, &why); }, &stop);
+  if (status == RunStatus::kInvalid) throw py::value_error(why);
+  std::string csv;
+  nlohmann::json meta;
+  bool written = true;
+  {
+    py::gil_scoped_release release;
+    csv = SummaryCsv(summary);
+    meta = MetaJson(summary);
+    if (!out.empty()) written = WriteCampaignOutputs(out, summary, &why);
+  }
+  if (!written) {
+    PyErr_SetString(PyExc_OSError, why.c_str());
+    throw py::error_already_set();
+  }
+  return py::make_tuple(csv, ToPython(meta), summary.psi);
+}
+
+}  // namespace
+}  // namespace bisac::python
+
+PYBIND11_MODULE(_bisac, m) {
+  namespace bp = bisac::python;
+  m.doc() = "bisac's C++ core; use the Python package `bisac` (python/bisac/__init__.py).";
+  m.attr("__version__") = BISAC_VERSION;
+  m.def("build_info", [] {
+    py::dict d;
+    d["version"] = BISAC_VERSION;
+    d["git_commit"] = bisac::GitCommit();
+    d["libraries"] = bp::ToPython(bisac::LibraryVersions());
+    return d;
+  });
+  m.def("eval", &bp::Eval, py::arg("u"), py::arg("q1"), py::arg("q2"), py::arg("eps"),
+        py::arg("gamma_c_db"), py::arg("pt_dbm"), py::arg("scenario_path"), py::arg("overrides"));
+  m.def("episode", &bp::EpisodeTrace, py::arg("scheme"), py::arg("fixed"), py::arg("seed"),
+        py::arg("trial"), py::arg("gamma_c_db"), py::arg("pt_dbm"), py::arg("scenario_path"),
+        py::arg("overrides"));
+  m.def("run", &bp::Run, py::arg("campaign"), py::arg("trials"), py::arg("seed"),
+        py::arg("threads"), py::arg("out"));
+}
