@@ -39,8 +39,9 @@ def scheme_label(summary):
 
 def per_slot(summary, label, column):
     """(slots, values) of `column` for scheme `label` at gamma_c = 25 dB."""
-    rows = ((scheme_label(summary) == label) & (summary["slot"] != "all")
-            & (summary["snr_threshold_db"] == str(GAMMA_C_DB)))
+    gamma = summary["snr_threshold_db"]  # float64 when every swept value is a number, else str
+    at_gamma = gamma == (GAMMA_C_DB if gamma.dtype.kind == "f" else str(GAMMA_C_DB))
+    rows = (scheme_label(summary) == label) & (summary["slot"] != "all") & at_gamma
     slots = summary["slot"][rows].astype(int)
     order = np.argsort(slots)
     return slots[order], summary[column][rows][order]
