@@ -55,24 +55,27 @@ def test_bad_argument_raises_the_command_lines_message(tmp_path, kwargs, args):
 
 
 def test_gil_is_released_while_an_episode_runs():
-    # A long episode (many slots), timed alone first.
-    fields = {"num_slots": 3000}
-    start = time.monotonic()
-    bisac.episode("maneuverable", scenario=fields)
-    alone_s = time.monotonic() - start
-    assert alone_s > 0.1, "the episode is too short to show anything"
-    # The same episode on a thread while this thread ticks every ~1 ms. With
-    # the GIL held for the whole call this thread could not run until the call
-    # returned: one gap of about alone_s. Released, the gaps are milliseconds
-    # (the worker takes the GIL only to parse the trace, a few ms). Budget:
-    # half the episode's time, far above both a scheduler stall and the parse.
-    worker = threading.Thread(target=bisac.episode, args=("maneuverable",),
-                              kwargs={"scenario": fields})
+    # The extension's episode call (bisac._bisac.episode: the C++ episode and
+    # its trace text; bisac.episode then parses the text, in Python, holding
+    # the GIL as Python code must) for 10000 slots on a thread, timed there
+    # (span_s, 0.1 s or more), while this thread ticks every ~1 ms. With the
+    # GIL held through the call this thread could not run during it: one gap
+    # of about span_s. Released, the gaps are milliseconds. Budget: half of
+    # span_s, far above a scheduler stall.
+    span = []
+
+    def worker_run():
+        start = time.monotonic()
+        bisac._bisac.episode("maneuverable", "f1", 1, 0, "", "", "", {"num_slots": 10000})
+        span.append(time.monotonic() - start)
+
+    worker = threading.Thread(target=worker_run)
     ticks = [time.monotonic()]
     worker.start()
     while worker.is_alive():
         time.sleep(0.001)
         ticks.append(time.monotonic())
     worker.join()
-    assert ticks[-1] - ticks[0] > 0.5 * alone_s, "the threaded episode ended too early to judge"
-    assert max(np.diff(ticks)) < 0.5 * alone_s
+    span_s = span[0]
+    assert span_s > 0.1, "the episode is too short to show anything"
+    assert max(np.diff(ticks)) < 0.5 * span_s
