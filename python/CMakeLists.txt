@@ -48,10 +48,10 @@ set_target_properties(bisac_python PROPERTIES
 # The pure-Python part beside it (copied again whenever it changes).
 configure_file(bisac/__init__.py ${BISAC_PYTHON_DIR}/bisac/__init__.py COPYONLY)
 
-# Installed beside the C++ package: P/lib/pythonX.Y/site-packages/bisac.
-include(GNUInstallDirs)
+# Installed beside the C++ package: P/lib/pythonX.Y/site-packages/bisac
+# (Python's own layout, also where Debian's multiarch LIBDIR differs).
 set(BISAC_INSTALL_PYTHONDIR
-    ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages
+    lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages
     CACHE STRING "Where the Python package bisac is installed (relative to the prefix)")
 install(TARGETS bisac_python LIBRARY DESTINATION ${BISAC_INSTALL_PYTHONDIR}/bisac)
 install(FILES bisac/__init__.py DESTINATION ${BISAC_INSTALL_PYTHONDIR}/bisac)

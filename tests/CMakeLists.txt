@@ -53,12 +53,13 @@ bisac_add_test(faults_test)
 add_dependencies(faults_test bisac)  # runs the binary
 # The installed CMake package and Python module (issue 14): install into a
 # temporary prefix, build and run examples/consumer against it.
+include(GNUInstallDirs)
 if(TARGET bisac_python)
   set(BISAC_INSTALL_TEST_PYTHON ${BISAC_PYTHON_EXECUTABLE})
 endif()
 add_test(NAME install_consumer_test
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
                  -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
                  -DPYTHON=${BISAC_INSTALL_TEST_PYTHON}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)

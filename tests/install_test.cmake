@@ -7,8 +7,8 @@
 #      installed `bisac eval --u 100,100 --q1 140,100 --q2 120,200` prints
 #      (both are the shortest text that reads back to the double);
 #   4. with PYTHON set, the installed Python package gives the same value.
-# Arguments (-D): BUILD_DIR, SOURCE_DIR, WORK_DIR, CXX_COMPILER, CXX_LAUNCHER,
-# PYTHON (optional).
+# Arguments (-D): BUILD_DIR, SOURCE_DIR, WORK_DIR, LIBDIR (CMAKE_INSTALL_LIBDIR),
+# CXX_COMPILER, CXX_LAUNCHER, PYTHON (optional).
 cmake_minimum_required(VERSION 3.25)
 
 function(run_checked what)
@@ -25,9 +25,9 @@ set(prefix "${WORK_DIR}/moved-prefix")
 
 run_checked("cmake --install" ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${installed}")
 file(RENAME "${installed}" "${prefix}")
-foreach(f include/bisac/core/crb.h include/bisac/montecarlo/runner.h lib/libbisac_core.a
-          lib/libbisac_montecarlo.a lib/cmake/bisac/bisacConfig.cmake
-          lib/cmake/bisac/bisacConfigVersion.cmake lib/cmake/bisac/bisacTargets.cmake bin/bisac)
+foreach(f include/bisac/core/crb.h include/bisac/montecarlo/runner.h ${LIBDIR}/libbisac_core.a
+          ${LIBDIR}/libbisac_montecarlo.a ${LIBDIR}/cmake/bisac/bisacConfig.cmake
+          ${LIBDIR}/cmake/bisac/bisacConfigVersion.cmake ${LIBDIR}/cmake/bisac/bisacTargets.cmake bin/bisac)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "install_test: ${f} is not installed")
   endif()

@@ -106,9 +106,10 @@ def episode(scheme, *, fixed="f1", seed=1, trial=0, gamma_c_db=None, pt_dbm=None
 
 class RunSummary(dict):
     """{summary.csv column: numpy array} of a campaign, one entry per
-    (scheme, sweep point, slot) row; text columns (scheme, fixed, slot with its
-    `all` row, "off" sweep values) are arrays of str. Attributes: psi (the psi
-    the run used) and meta (meta.json as a dict)."""
+    (scheme, sweep point, slot) row: float64 where every value of the column
+    is a number, else str (scheme, fixed, slot with its `all` row, a sweep
+    column with "off"). Attributes: psi (the psi the run used) and meta
+    (meta.json as a dict)."""
 
     def __init__(self, columns, psi, meta):
         super().__init__(columns)
