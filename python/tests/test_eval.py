@@ -2,6 +2,8 @@
 (json.loads of the command line's shortest round-trip numbers gives the same
 doubles, so == is the right comparison, with no tolerance)."""
 
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -36,6 +38,7 @@ def test_scenario_dict_equals_the_same_scenario_file(scenario_file):
     want = cli_eval("--u", "100,100", "--q1", "140,100", "--q2", "120,200", "--scenario", path)
     assert bisac.eval(U, Q1, Q2, scenario=fields) == want
     assert bisac.eval(U, Q1, Q2, scenario=path) == want
+    assert bisac.eval(U, Q1, Q2, scenario=pathlib.Path(path)) == want
     assert want != cli_eval("--u", "100,100", "--q1", "140,100", "--q2", "120,200")
 
 
@@ -76,3 +79,8 @@ def test_bad_scenario_field_raises_the_files_message(scenario_file, fields, toml
     with pytest.raises(ValueError) as e:
         bisac.eval(U, Q1, Q2, scenario=fields)
     assert str(e.value) == "scenario: " + what
+
+
+def test_scenario_of_another_type_is_a_type_error():
+    with pytest.raises(TypeError, match="dict of scenario fields or a path"):
+        bisac.eval(U, Q1, Q2, scenario=42)
