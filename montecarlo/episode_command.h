@@ -9,6 +9,12 @@
 
 namespace bisac {
 
+// The --scheme and --fixed texts of `bisac episode` into a scheme. False with
+// *why = the command line's message (without "bisac episode: error: "); the
+// Python module (issue 14) turns its scheme text into a scheme here too.
+bool ParseSchemeArgs(const std::string& scheme_text, const std::string& fixed_text,
+                     SchemeConfig* scheme, std::string* why);
+
 // The trace header: the issue's columns, then extras (nees, h_hat_norm), then
 // the planner's missed constraint and violation [m], the position block of
 // M[n|n-1] (mpp_xx_m2, mpp_xy_m2, mpp_yy_m2) and the objective value [m^2]
