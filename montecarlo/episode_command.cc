@@ -5,7 +5,25 @@
 
 #include <fmt/format.h>
 
+#include "core/planner_registry.h"
+
 namespace bisac {
+
+bool ParseSchemeArgs(const std::string& scheme_text, const std::string& fixed_text,
+                     SchemeConfig* scheme, std::string* why) {
+  if (fixed_text != "f1" && fixed_text != "f2") {
+    *why = "--fixed = '" + fixed_text + "': must be f1 or f2";
+    return false;
+  }
+  // `--scheme semi_dynamic --fixed f1` names the planner semi_dynamic_f1.
+  scheme->planner = scheme_text == "semi_dynamic" ? scheme_text + "_" + fixed_text : scheme_text;
+  if (FindPlanner(scheme->planner) == nullptr) {
+    *why = "--scheme = '" + scheme_text + "': must be semi_dynamic or one of " +
+           fmt::format("{}", fmt::join(PlannerNames(), ", "));
+    return false;
+  }
+  return true;
+}
 
 std::string EpisodeCsvHeader() {
   return "slot,t_s,x_m,y_m,vx_mps,vy_mps,xpred_m,ypred_m,mpred_fro,xhat_m,"
