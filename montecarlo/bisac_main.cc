@@ -21,6 +21,7 @@
 #include <fmt/format.h>
 
 #include "core/episode.h"
+#include "core/planner_registry.h"
 #include "montecarlo/atomic_file.h"
 #include "montecarlo/build_info.h"
 #include "montecarlo/campaign.h"
@@ -152,11 +153,14 @@ int main(int argc, char** argv) {
 
   // --- episode ---
   ScenarioArgs episode_args;
-  std::string scheme_text = "maneuverable", fixed_text = "f1", trace_path;
+  std::string scheme_text = "maneuverable", fixed_text = "f1", trace_path, objective_text;
   std::int64_t seed = 1, trial = 0;
   CLI::App* episode = app.add_subcommand("episode", "one closed-loop episode of a scheme (per-slot CSV trace)");
-  episode->add_option("--scheme", scheme_text, "static | semi_dynamic | maneuverable | non_robust");
+  episode->add_option("--scheme", scheme_text,
+                      "a registered planner: " + fmt::format("{}", fmt::join(bisac::PlannerNames(), " | ")) +
+                          " (semi_dynamic with --fixed: semi_dynamic_f1 or _f2)");
   episode->add_option("--fixed", fixed_text, "semi_dynamic UAV-2 placement: f1 | f2");
+  episode->add_option("--objective", objective_text, "planner objective: crb | pcrb (default: scenario)");
   episode->add_option("--seed", seed, "campaign seed >= 0 (common random numbers across schemes)")
       ->check(kNonNegativeInteger);
   episode->add_option("--trial", trial, "trial index >= 0 within the seed")->check(kNonNegativeInteger);
@@ -261,14 +265,11 @@ int main(int argc, char** argv) {
   if (episode->parsed()) {
     bisac::Scenario s;
     if (!episode_args.Resolve(&s, &why)) return Usage("episode", why);
+    if (!objective_text.empty() && !bisac::FromString(objective_text, &s.objective)) {
+      return Usage("episode", "--objective = '" + objective_text + "': must be crb or pcrb");
+    }
     bisac::SchemeConfig scheme;
-    if (!bisac::FromString(scheme_text, &scheme.scheme)) {
-      return Usage("episode", "--scheme = '" + scheme_text +
-                                  "': must be static, semi_dynamic, maneuverable or non_robust");
-    }
-    if (!bisac::FromString(fixed_text, &scheme.fixed)) {
-      return Usage("episode", "--fixed = '" + fixed_text + "': must be f1 or f2");
-    }
+    if (!bisac::ParseSchemeArgs(scheme_text, fixed_text, &scheme, &why)) return Usage("episode", why);
     const bisac::Episode runner(s, scheme);
     const std::vector<bisac::SlotRecord> slots = runner.Run(static_cast<std::uint64_t>(seed), static_cast<std::uint64_t>(trial));
     if (!bisac::WriteFileAtomically(trace_path, bisac::EpisodeCsv(slots), &why)) {
@@ -298,23 +299,9 @@ int main(int argc, char** argv) {
 
   if (run->parsed()) {
     bisac::Campaign campaign;
-    if (!bisac::LoadCampaignFile(campaign_path, &campaign, &why)) return Usage("run", why);
-    if (run_threads < 1) {
-      return Usage("run", "--threads = " + std::to_string(run_threads) + ": must be an integer >= 1");
+    if (!bisac::LoadRunCampaign({campaign_path, run_trials, run_seed, run_threads}, &campaign, &why)) {
+      return Usage("run", why);
     }
-    if (run_trials) {
-      if (*run_trials < 1) {
-        return Usage("run", "--trials = " + std::to_string(*run_trials) + ": must be an integer >= 1");
-      }
-      campaign.trials = static_cast<std::uint64_t>(*run_trials);
-    }
-    if (run_seed) {
-      if (*run_seed < 0) {
-        return Usage("run", "--seed = " + std::to_string(*run_seed) + ": must be an integer >= 0");
-      }
-      campaign.seed = static_cast<std::uint64_t>(*run_seed);
-    }
-    if (!campaign.IsValid(&why)) return Usage("run", why);
     if (!ProgressEveryIsValid(run_progress_s, &why)) return Usage("run", why);
     const std::string dir = out_dir.empty() ? campaign.output_dir : out_dir;
     if (!(std::isfinite(run_checkpoint_s) && run_checkpoint_s >= 0.0)) {

@@ -9,6 +9,7 @@
 #include "core/channel.h"
 #include "core/crb.h"
 #include "core/measurement.h"
+#include "core/planner.h"
 #include "core/robust_snr.h"
 #include "montecarlo/scenario_file.h"
 
@@ -50,6 +51,29 @@ bool ParseVec2(const std::string& text, const std::string& arg, Vec2* out,
   return true;
 }
 
+bool ParseCovBlock(const std::string& text, const std::string& arg, Mat2* out,
+                   std::string* why) {
+  double v[3] = {0.0, 0.0, 0.0};
+  std::size_t start = 0;
+  bool ok = true;
+  for (int k = 0; k < 3 && ok; ++k) {
+    const std::size_t comma = k < 2 ? text.find(',', start) : text.size();
+    ok = comma != std::string::npos && ParseNumber(text.substr(start, comma - start), &v[k]);
+    start = comma + 1;
+  }
+  if (!ok || start <= text.size()) {
+    *why = arg + " = '" + text + "': must be three finite numbers XX,XY,YY [m^2]";
+    return false;
+  }
+  if (!(v[0] > 0.0 && v[2] > 0.0 && v[0] * v[2] - v[1] * v[1] > 0.0)) {
+    *why = arg + " = '" + text + "': must be a positive-definite covariance block " +
+           "(XX > 0, YY > 0, XX*YY > XY^2) [m^2]";
+    return false;
+  }
+  *out << v[0], v[1], v[1], v[2];
+  return true;
+}
+
 bool ParseGammaC(const std::string& text, const std::string& arg,
                  std::optional<double>* out, std::string* why) {
   if (text == "off") {
@@ -86,6 +110,17 @@ nlohmann::json Evaluate(const Scenario& s, const EvalInput& in) {
   j["crb_unbounded"] = !std::isfinite(crb);
   j["fim"] = {{fim.pa, fim.pc}, {fim.pc, fim.pb}};
   j["fim_unit"] = "1/m^2";
+  // SPEC section 5, "Objective": the prior-aware bound for a given M_pos.
+  std::optional<double> pcrb;
+  if (in.mpp_m2) {
+    pcrb = PriorAwareCrb(fim, InverseOfPositionCov(*in.mpp_m2));
+    j["mpp_m2"] = {{(*in.mpp_m2)(0, 0), (*in.mpp_m2)(0, 1)},
+                   {(*in.mpp_m2)(1, 0), (*in.mpp_m2)(1, 1)}};
+    j["pcrb_m2"] = FiniteOrNull(*pcrb);
+  }
+  j["objective"] = std::string(ToString(s.objective));
+  const std::optional<double> objective = s.objective == Objective::kCrb ? crb : pcrb;
+  j["objective_value_m2"] = objective ? FiniteOrNull(*objective) : nlohmann::json(nullptr);
   j["d_m"] = {d1, d2};
   j["sigma_tau_s"] = {std::sqrt(meas.DelayNoiseVar_s2(d1)),
                       std::sqrt(meas.DelayNoiseVar_s2(d2))};
@@ -123,37 +158,68 @@ void AddEvalOptions(CLI::App* cmd, EvalArgs* a) {
   cmd->add_option("--scenario", a->scenario_path, "scenario TOML file (default: the paper scenario)");
   cmd->add_option("--gamma-c-db", a->gamma_text, "SNR threshold gamma_c [dB] or 'off' (default: scenario)");
   cmd->add_option("--pt-dbm", a->pt_text, "transmit power Pt [dBm] (default: scenario)");
+  cmd->add_option("--objective", a->objective_text, "objective reported as objective_value_m2: crb | pcrb (pcrb needs --mpp)");
+  cmd->add_option("--mpp", a->mpp_text, "position block XX,XY,YY of M[n|n-1] [m^2]: adds pcrb_m2");
+}
+
+bool ResolveScenarioArgs(const std::string& scenario_path, const std::string& gamma_text,
+                         const std::string& pt_text, Scenario* s, std::string* why) {
+  if (!scenario_path.empty() && !LoadScenarioFile(scenario_path, s, why)) {
+    *why = "--scenario: " + *why;
+    return false;
+  }
+  if (!gamma_text.empty() && !ParseGammaC(gamma_text, "--gamma-c-db", &s->snr_threshold_db, why)) {
+    return false;
+  }
+  if (!pt_text.empty()) {
+    double pt = 0.0;
+    if (!ParseNumber(pt_text, &pt)) {
+      *why = "--pt-dbm = '" + pt_text + "': must be a finite number [dBm]";
+      return false;
+    }
+    s->tx_power_dbm = pt;
+  }
+  std::string inner;
+  if (!s->IsValid(&inner)) {
+    *why = "scenario: " + inner;
+    return false;
+  }
+  return true;
+}
+
+bool ResolveEvalArgs(const EvalArgs& a, Scenario* s, EvalInput* in, std::string* why) {
+  if (!ResolveScenarioArgs(a.scenario_path, a.gamma_text, a.pt_text, s, why)) return false;
+  if (!a.objective_text.empty() && !FromString(a.objective_text, &s->objective)) {
+    *why = "--objective = '" + a.objective_text + "': must be crb or pcrb";
+    return false;
+  }
+  if (!a.mpp_text.empty()) {
+    Mat2 mpp;
+    if (!ParseCovBlock(a.mpp_text, "--mpp", &mpp, why)) return false;
+    in->mpp_m2 = mpp;
+  }
+  if (a.objective_text == "pcrb" && !in->mpp_m2) {
+    *why = "--objective = 'pcrb': needs --mpp XX,XY,YY (the position block of M[n|n-1])";
+    return false;
+  }
+  if (!ParseVec2(a.u_text, "--u", &in->u_m, why) || !ParseVec2(a.q1_text, "--q1", &in->q1_m, why) ||
+      !ParseVec2(a.q2_text, "--q2", &in->q2_m, why)) {
+    return false;
+  }
+  if (!a.eps_text.empty() && (!ParseNumber(a.eps_text, &in->eps) || in->eps < 0.0)) {
+    *why = "--eps = '" + a.eps_text + "': must be a finite number >= 0";
+    return false;
+  }
+  return true;
 }
 
 int RunEval(const EvalArgs& a, std::ostream& out, std::ostream& err) {
-  auto usage = [&err](const std::string& why) {
-    err << "bisac eval: error: " << why << "\n";
-    return 2;
-  };
   std::string why;
   Scenario s;
-  if (!a.scenario_path.empty() && !LoadScenarioFile(a.scenario_path, &s, &why)) {
-    return usage("--scenario: " + why);
-  }
-  if (!a.gamma_text.empty() && !ParseGammaC(a.gamma_text, "--gamma-c-db", &s.snr_threshold_db, &why)) {
-    return usage(why);
-  }
-  if (!a.pt_text.empty()) {
-    double pt = 0.0;
-    if (!ParseNumber(a.pt_text, &pt)) {
-      return usage("--pt-dbm = '" + a.pt_text + "': must be a finite number [dBm]");
-    }
-    s.tx_power_dbm = pt;
-  }
-  std::string inner;
-  if (!s.IsValid(&inner)) return usage("scenario: " + inner);
   EvalInput in;
-  if (!ParseVec2(a.u_text, "--u", &in.u_m, &why) || !ParseVec2(a.q1_text, "--q1", &in.q1_m, &why) ||
-      !ParseVec2(a.q2_text, "--q2", &in.q2_m, &why)) {
-    return usage(why);
-  }
-  if (!a.eps_text.empty() && (!ParseNumber(a.eps_text, &in.eps) || in.eps < 0.0)) {
-    return usage("--eps = '" + a.eps_text + "': must be a finite number >= 0");
+  if (!ResolveEvalArgs(a, &s, &in, &why)) {
+    err << "bisac eval: error: " << why << "\n";
+    return 2;
   }
   out << Evaluate(s, in).dump(2) << "\n";
   return 0;

@@ -347,10 +347,28 @@ std::uint64_t SummaryFolder::TrialsFolded() const {
   return (summary_.points.size() - 1) * trials_ + TrialsInBlocks(next_block_, trials_);
 }
 
-namespace {
-
-
-}  // namespace
+bool LoadRunCampaign(const RunArgs& args, Campaign* campaign, std::string* why) {
+  if (!LoadCampaignFile(args.campaign_path, campaign, why)) return false;
+  if (args.threads < 1) {
+    *why = "--threads = " + std::to_string(args.threads) + ": must be an integer >= 1";
+    return false;
+  }
+  if (args.trials) {
+    if (*args.trials < 1) {
+      *why = "--trials = " + std::to_string(*args.trials) + ": must be an integer >= 1";
+      return false;
+    }
+    campaign->trials = static_cast<std::uint64_t>(*args.trials);
+  }
+  if (args.seed) {
+    if (*args.seed < 0) {
+      *why = "--seed = " + std::to_string(*args.seed) + ": must be an integer >= 0";
+      return false;
+    }
+    campaign->seed = static_cast<std::uint64_t>(*args.seed);
+  }
+  return campaign->IsValid(why);
+}
 
 RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
                       CampaignSummary* summary, std::string* why, CheckpointReport* report) {

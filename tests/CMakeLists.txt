@@ -53,8 +53,8 @@ bisac_add_test(faults_test)
 add_dependencies(faults_test bisac)  # runs the binary
 # Paper-ready outputs (issue 16): results/tables/*.tex against their CSVs and
 # results/figures/*.pdf (size, embedded fonts, metadata); Python standard
-# library only, compiles nothing. Debian's python3 first (scripts/find_python.sh).
-# Python test drivers: Debian's /usr/bin/python3 first, as scripts/find_python.sh picks it.
+# library only, compiles nothing. Python test drivers: Debian's /usr/bin/python3
+# first, as scripts/find_python.sh picks it.
 find_program(BISAC_TEST_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(BISAC_TEST_PYTHON3 NAMES python3)
 if(BISAC_TEST_PYTHON3)
@@ -93,6 +93,39 @@ if(BISAC_TEST_PYTHON3)
   endforeach()
   add_test(NAME docs_commands.unlisted COMMAND ${BISAC_DOCS_TEST} --unlisted ${BISAC_DOCS_PAGES})
   set_tests_properties(docs_commands.unlisted PROPERTIES SKIP_RETURN_CODE 77 LABELS docs)
+endif()
+# Planners (issue 13).
+bisac_add_test(planner_test)
+bisac_add_test(geometric_planner_test)
+# docs/extending.md's example planner, linked into a bisac binary of its own.
+add_executable(bisac_example_planner ${PROJECT_SOURCE_DIR}/montecarlo/bisac_main.cc
+                                     ${PROJECT_SOURCE_DIR}/examples/planner/toward_target_planner.cc)
+target_link_libraries(bisac_example_planner PRIVATE bisac::montecarlo CLI11::CLI11)
+bisac_add_test(example_planner_test)
+add_dependencies(example_planner_test bisac bisac_example_planner)  # runs both binaries
+# The installed CMake package and Python module (issue 14): install into a
+# temporary prefix, build and run examples/consumer against it.
+include(GNUInstallDirs)
+if(TARGET bisac_python)
+  set(BISAC_INSTALL_TEST_PYTHON ${BISAC_PYTHON_EXECUTABLE})
+endif()
+add_test(NAME install_consumer_test
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -DPYTHON=${BISAC_INSTALL_TEST_PYTHON}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install_consumer_test PROPERTIES TIMEOUT 300)
+# The Python module (issue 14): python/tests/test_*.py under pytest, with the
+# interpreter the module was built for (Debian's python3, python/CMakeLists.txt).
+if(TARGET bisac_python)
+  foreach(suite eval episode run examples)
+    add_test(NAME python_${suite}_test
+             COMMAND ${BISAC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${PROJECT_SOURCE_DIR}/python/tests/test_${suite}.py)
+    set_tests_properties(python_${suite}_test PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${BISAC_PYTHON_DIR};BISAC_BINARY=$<TARGET_FILE:bisac>;BISAC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
 endif()
 # Checkpoints and --resume (issue 15).
 bisac_add_test(checkpoint_test)
