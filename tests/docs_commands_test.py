@@ -100,7 +100,8 @@ def split_commands(block):
 
 
 def make_sandbox(source, bisac):
-    """A scratch copy of the source tree with bisac on PATH; returns (root, env, tmp)."""
+    """A scratch copy of the source tree with bisac on PATH and the build's build/montecarlo/bisac
+    and build/python in it; returns (scratch, root, env, tmp)."""
     scratch = tempfile.mkdtemp(prefix="bisac_docs_")
     root = os.path.join(scratch, "src")
     ignore_top = lambda d, names: [n for n in names if os.path.samefile(d, source)
@@ -108,6 +109,10 @@ def make_sandbox(source, bisac):
     shutil.copytree(source, root, ignore=ignore_top, symlinks=True)
     os.makedirs(os.path.join(root, "build", "montecarlo"))
     os.symlink(bisac, os.path.join(root, "build", "montecarlo", "bisac"))
+    # The Python module of the same build (docs/python.md: PYTHONPATH=build/python).
+    python_dir = os.path.join(os.path.dirname(os.path.dirname(bisac)), "python")
+    if os.path.isdir(python_dir):
+        os.symlink(python_dir, os.path.join(root, "build", "python"))
     bindir = os.path.join(scratch, "bin")
     os.makedirs(bindir)
     os.symlink(bisac, os.path.join(bindir, "bisac"))
