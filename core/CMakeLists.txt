@@ -13,6 +13,11 @@ add_library(bisac_core STATIC
   scheme.cc
   scenario.cc
   slot_problem.cc
+  least_violation_plan.cc
+  sca_slot.cc
+  sca_starts.cc
+  sca_subproblem.cc
+  sca_surrogate.cc
 )
 add_library(bisac::core ALIAS bisac_core)
 target_include_directories(bisac_core PUBLIC ${PROJECT_SOURCE_DIR})

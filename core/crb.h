@@ -9,6 +9,17 @@
 // Pa Pb - Pc^2 = w1 w2 (r1 x r2)^2, exact where the subtraction would cancel
 // (collinear geometries). Erratum E11: the information carried by the
 // distance-dependent variance (Slepian-Bangs term) is ignored, as the letter does.
+//
+// The prior-aware objective (SPEC section 5, "Objective", `pcrb`) adds the
+// prior information A = (M[n|n-1]_pos)^-1 [1/m^2]:
+//
+//   f(q) = trace((A + P)^-1) = (tr A + Pa + Pb) / det(A + P)
+//   det(A + P) = det A + w1 w2 (r1 x r2)^2 + sum_m w_m r_m^T adj(A) r_m
+//
+// a sum of terms >= 0 for A symmetric positive semi-definite (adj(A) is then
+// PSD too), so no subtraction cancels; with A = 0 it is the CRB above.
+// Derivatives (C = (A + P)^-1, P_i = dP/dq_i, P_ij = d^2P/dq_i dq_j):
+//   df/dq_i = -tr(C^2 P_i),   d^2f/dq_i dq_j = 2 tr(C^2 P_i C P_j) - tr(C^2 P_ij).
 #ifndef BISAC_CORE_CRB_H_
 #define BISAC_CORE_CRB_H_
 
@@ -19,6 +30,9 @@
 #include "core/scenario.h"
 
 namespace bisac {
+
+using Vec4 = Eigen::Vector4d;  // a pair of positions q = (q1x, q1y, q2x, q2y) [m]
+using Mat4 = Eigen::Matrix4d;
 
 // The three distinct entries of the 2x2 FIM (eq. 20-22).
 struct Fim2 {
@@ -49,6 +63,20 @@ class CrbModel {
   // SCA linearizes, eq. 28); both are NaN where the CRB is infinite.
   double Crb(const Vec2& u, const UavPair& q, Vec2* J_crb_q1 = nullptr,
              Vec2* J_crb_q2 = nullptr) const;
+
+  // The prior-aware objective trace((A + P)^-1) [m^2] (SPEC section 5,
+  // `pcrb`), A = prior_information [1/m^2] symmetric PSD. With A == 0 it
+  // returns exactly Crb(u, q, J_crb_q1, J_crb_q2) (the same operations, so
+  // bit-identical). +infinity (gradients NaN) where A + P is singular.
+  double Pcrb(const Vec2& u, const UavPair& q, const Mat2& prior_information,
+              Vec2* J_crb_q1 = nullptr, Vec2* J_crb_q2 = nullptr) const;
+
+  // The same objective with its gradient J_crb_q [m^2/m] and exact Hessian
+  // H_crb_q [m^2/m^2] over q = (q1x, q1y, q2x, q2y), in closed form (the
+  // Newton surrogate of the SCA, eq. 28 to second order). +infinity (J, H
+  // NaN) where A + P is singular.
+  double PcrbHessian(const Vec2& u, const UavPair& q, const Mat2& prior_information,
+                     Vec4* J_crb_q, Mat4* H_crb_q) const;
 
   double kappa() const { return kappa_; }
 

@@ -99,7 +99,7 @@ class ReferenceSlot {
 
   double Crb(const UavPair& q) const {
     ++evaluations_;
-    return crb_.Crb(p_.u_hat, q);
+    return crb_.Pcrb(p_.u_hat, q, p_.prior_information);
   }
   long long evaluations() const { return evaluations_; }
 

@@ -1,6 +1,10 @@
 // Successive convex approximation for the per-slot problem (SPEC section 5;
-// the letter's eq. 28-36 and Algorithm 1), with every convex subproblem solved
-// by Ceres Solver.
+// the letter's eq. 28-36 and Algorithm 1). The units, top-down: the plan of
+// an infeasible slot (least_violation_plan.h), the scaled slot and its
+// constraints (sca_slot.h), the surrogate (sca_surrogate.h), the convex
+// subproblem and its KKT solve (sca_subproblem.h: semismooth Newton, or
+// Ceres' TinySolver), the starts and the basin check (sca_starts.h);
+// docs/optimizer.md describes the design and its measurements.
 #ifndef BISAC_CORE_SCA_OPTIMIZER_H_
 #define BISAC_CORE_SCA_OPTIMIZER_H_
 
@@ -10,6 +14,8 @@
 #include "core/geometry.h"
 #include "core/measurement.h"
 #include "core/scenario.h"
+#include "core/sca_subproblem.h"
+#include "core/sca_surrogate.h"
 #include "core/slot_problem.h"
 
 namespace bisac {
@@ -24,6 +30,14 @@ struct ScaOptions {
   // result (a better basin), or when that run stopped at k_max without
   // converging. The best feasible result is returned. 0 disables.
   int max_restarts = 2;
+  // Curvature of the proximal surrogate (sca_surrogate.h): the positive
+  // part of the exact Hessian plus tau I (Newton-type, default), or tau I.
+  ScaCurvature curvature = ScaCurvature::kHessian;
+  // What solves each subproblem's KKT system (sca_subproblem.h).
+  SubproblemSolver subproblem_solver = SubproblemSolver::kNewton;
+  // Hessian curvature: the first tau as a fraction of |grad F| (scaled,
+  // normalized units; 1 would be the first-order scheme's unit step).
+  double initial_tau_fraction = 1e-2;
 
   // From the scenario's sca_* fields.
   static ScaOptions FromScenario(const Scenario& s);
@@ -58,7 +72,7 @@ struct ScaSummary {
   // non-increasing; before it (an infeasible q^0) the restoration step may
   // raise the CRB.
   int first_feasible_iterate = -1;
-  int subproblem_solves = 0;            // Ceres TinySolver runs (KKT systems)
+  int subproblem_solves = 0;            // KKT solver runs (Newton or TinySolver)
   int subproblem_failures = 0;          // runs that did not reach a KKT point
   int majorization_rejections = 0;      // proximal steps rejected (tau raised)
   int starts = 0;                       // SCA runs (q^0 plus any restarts)

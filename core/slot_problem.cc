@@ -19,6 +19,33 @@ std::string Fmt(double v) {
 
 bool FiniteVec(const Vec2& v) { return v.allFinite(); }
 
+// A = (M[n|n-1]_pos)^-1 of the pcrb objective (SPEC section 5): finite,
+// symmetric to rounding (|a12 - a21| <= 1e-12 max |a_ij|) and positive
+// semi-definite (diagonal >= 0, det >= -1e-12 max |a_ij|^2).
+template <typename Fail>
+bool PriorInformationIsValid(const Mat2& a, const Fail& fail) {
+  std::string value = "[[";  // appended piecewise: GCC 12 -Wrestrict false positive
+  value += Fmt(a(0, 0));
+  value += ", ";
+  value += Fmt(a(0, 1));
+  value += "], [";
+  value += Fmt(a(1, 0));
+  value += ", ";
+  value += Fmt(a(1, 1));
+  value += "]]";
+  const std::string field = "prior_information";
+  if (!a.allFinite()) return fail(field, value, "must be finite [1/m^2]");
+  const double scale = a.cwiseAbs().maxCoeff();
+  if (std::abs(a(0, 1) - a(1, 0)) > 1e-12 * scale) {
+    return fail(field, value, "must be symmetric [1/m^2]");
+  }
+  const double det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
+  if (a(0, 0) < 0.0 || a(1, 1) < 0.0 || det < -1e-12 * scale * scale) {
+    return fail(field, value, "must be positive semi-definite [1/m^2]");
+  }
+  return true;
+}
+
 }  // namespace
 
 std::string_view ToString(SlotConstraint c) {
@@ -67,7 +94,7 @@ bool IsValid(const SlotProblem& p, std::string* why) {
     return fail("min_separation_m", Fmt(p.min_separation_m),
                 "must be a finite number >= 0 [m]");
   }
-  return true;
+  return PriorInformationIsValid(p.prior_information, fail);
 }
 
 double SlotViolations::MaxViolation_m() const {

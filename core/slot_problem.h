@@ -46,7 +46,7 @@ enum class SlotConstraint { kNone, kMobility1, kMobility2, kSeparation, kSnr };
 std::string_view ToString(SlotConstraint c);
 
 // True when every field is finite and in range (max_step_m, min_separation_m,
-// eps >= 0). Otherwise, when why is not null, sets it to one line naming the
+// eps >= 0; prior_information finite, symmetric and positive semi-definite). Otherwise, when why is not null, sets it to one line naming the
 // field, e.g. "eps = -1: must be >= 0".
 bool IsValid(const SlotProblem& p, std::string* why);
 
@@ -88,11 +88,19 @@ class SlotEvaluator {
 
   const SlotProblem& problem() const { return problem_; }
 
-  // CRB(u_hat; q1, q2) [m^2] (eq. 24-27), +inf at singular geometries, with
-  // the analytic gradients (NaN where the CRB is infinite).
+  // The slot objective trace((A + P(u_hat; q))^-1) [m^2], A the problem's
+  // prior_information (SPEC section 5, "Objective"; A = 0: CRB(u_hat; q1, q2),
+  // eq. 24-27, bit-identical to CrbModel::Crb), +inf at singular geometries,
+  // with the analytic gradients (NaN where the objective is infinite).
   double Crb(const UavPair& q, Vec2* J_crb_q1 = nullptr,
              Vec2* J_crb_q2 = nullptr) const {
-    return crb_.Crb(problem_.u_hat, q, J_crb_q1, J_crb_q2);
+    return crb_.Pcrb(problem_.u_hat, q, problem_.prior_information, J_crb_q1, J_crb_q2);
+  }
+  // The same with its gradient and exact Hessian over q = (q1, q2)
+  // (CrbModel::PcrbHessian).
+  double CrbHessian(const UavPair& q, Vec4* J_crb_q, Mat4* H_crb_q) const {
+    return crb_.PcrbHessian(problem_.u_hat, q, problem_.prior_information, J_crb_q,
+                            H_crb_q);
   }
 
   SlotViolations Violations(const UavPair& q) const;

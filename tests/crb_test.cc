@@ -266,5 +266,151 @@ TEST(CrbSensing, SingleUavInformationPeaksAtHOverSqrt2) {
   }
 }
 
+
+// A plausible prior information A = (M[n|n-1]_pos)^-1: position standard
+// deviations with variances in [0.5, 20] m^2, correlation in [-0.8, 0.8].
+Mat2 RandomPriorInformation(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> var(0.5, 20.0), corr(-0.8, 0.8);
+  const double vx = var(rng), vy = var(rng), rho = corr(rng);
+  Mat2 m;
+  m << vx, rho * std::sqrt(vx * vy), rho * std::sqrt(vx * vy), vy;
+  return m.inverse();
+}
+
+// Central differences of the analytic gradient of the objective with prior
+// information a give its Hessian column by column.
+//   Error budget, for D(h) = (J(q + h e_k) - J(q - h e_k)) / 2h:
+//  * truncation c h^2 + O(h^4), estimated from the data by |D(2h) - D(h)| / 3;
+//    we allow twice that (as in the gradient test).
+//  * rounding: the gradient is computed to an absolute accuracy of
+//    delta_j f / ell (~60 operations on terms of size f / ell, and the
+//    cancellation of cross, <= 10 eps, enters through C): delta_j = 256 eps is
+//    generous. D(h) then errs by <= delta_j (f / ell) / h.
+//  tol = 2 |D(2h) - D(h)| / 3 + 2 delta_j f / (ell h).
+// With h = 1e-4 ell the rounding part is 2 * 256 * 2.2e-16 / 1e-4 = 1.1e-9
+// f / ell^2; we assert tol <= 1e-5 f / ell^2 so the test stays sharp: a wrong
+// Hessian term is O(f / ell^2).
+void ExpectHessianMatchesCentralDifferences(const CrbModel& model, const Geometry& g,
+                                            const Mat2& a, int trial) {
+  Vec4 j;
+  Mat4 hess;
+  const double f = model.PcrbHessian(g.u, g.q, a, &j, &hess);
+  ASSERT_TRUE(std::isfinite(f));
+  EXPECT_EQ(hess, hess.transpose());
+  const double delta_j = 256.0 * kEps;
+  const double h = 1e-4 * g.ell;
+  for (int k = 0; k < 4; ++k) {
+    auto diff = [&](double step) {
+      UavPair qp = g.q, qm = g.q;
+      (k < 2 ? qp.q1 : qp.q2)[k % 2] += step;
+      (k < 2 ? qm.q1 : qm.q2)[k % 2] -= step;
+      const double width = (k < 2 ? qp.q1 : qp.q2)[k % 2] - (k < 2 ? qm.q1 : qm.q2)[k % 2];
+      Vec4 jp, jm;
+      model.PcrbHessian(g.u, qp, a, &jp, nullptr);
+      model.PcrbHessian(g.u, qm, a, &jm, nullptr);
+      return Vec4((jp - jm) / width);
+    };
+    const Vec4 d1 = diff(h);
+    const Vec4 d2 = diff(2.0 * h);
+    for (int i = 0; i < 4; ++i) {
+      const double tol = 2.0 * std::abs(d2[i] - d1[i]) / 3.0 + 2.0 * delta_j * f / (g.ell * h);
+      ASSERT_LE(tol, 1e-5 * f / (g.ell * g.ell)) << "trial " << trial;
+      EXPECT_NEAR(hess(i, k), d1[i], tol) << "trial " << trial << " H(" << i << ", " << k
+                                          << "), f = " << f << ", ell = " << g.ell;
+    }
+  }
+}
+
+TEST(CrbHessian, MatchesCentralDifferencesOfTheGradientOn200Geometries) {
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(515151);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+    ExpectHessianMatchesCentralDifferences(model, g, Mat2::Zero(), trial);
+  }
+}
+
+TEST(CrbHessian, WithPriorInformationMatchesCentralDifferences) {
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(616161);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+    ExpectHessianMatchesCentralDifferences(model, g, RandomPriorInformation(rng), trial);
+  }
+}
+
+TEST(Pcrb, GradientWithPriorMatchesCentralDifference) {
+  // The same budget as CrbGradient.MatchesCentralDifferenceOn200Geometries
+  // (the prior adds three non-negative terms to det and tr A to the trace,
+  // no cancellation): tol = 2 |D(2h) - D(h)| / 3 + 2 delta_f f / h.
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(717171);
+  const double delta_f = 64.0 * kEps;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+    const Mat2 a = RandomPriorInformation(rng);
+    Vec2 j1, j2;
+    const double f = model.Pcrb(g.u, g.q, a, &j1, &j2);
+    ASSERT_TRUE(std::isfinite(f));
+    ASSERT_LT(f, model.Crb(g.u, g.q));  // a prior can only add information
+    const double h = 1e-5 * g.ell;
+    for (int k = 0; k < 4; ++k) {
+      auto diff = [&](double step) {
+        UavPair qp = g.q, qm = g.q;
+        double& p = (k < 2 ? qp.q1 : qp.q2)[k % 2];
+        double& n = (k < 2 ? qm.q1 : qm.q2)[k % 2];
+        p += step;
+        n -= step;
+        return (model.Pcrb(g.u, qp, a) - model.Pcrb(g.u, qm, a)) / (p - n);
+      };
+      const double d1 = diff(h), d2 = diff(2.0 * h);
+      const double tol = 2.0 * std::abs(d2 - d1) / 3.0 + 2.0 * delta_f * f / h;
+      ASSERT_LE(tol, 1e-6 * f / g.ell) << "trial " << trial;
+      EXPECT_NEAR(k < 2 ? j1[k % 2] : j2[k % 2], d1, tol) << "trial " << trial << " k " << k;
+    }
+  }
+}
+
+TEST(Pcrb, EqualsTraceOfInverseOfPriorPlusFim) {
+  // Against Eigen's inverse of A + P (det by subtraction; A + P is well
+  // conditioned here, cond <= ~1e3): tol_rel = 16 eps cond.
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(818181);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+    const Mat2 a = RandomPriorInformation(rng);
+    const Mat2 j = a + model.Fim(g.u, g.q).Matrix();
+    const double cond = j.norm() * j.inverse().norm();
+    const double expected = j.inverse().trace();
+    EXPECT_NEAR(model.Pcrb(g.u, g.q, a), expected, 16.0 * kEps * cond * expected)
+        << "trial " << trial;
+  }
+}
+
+TEST(Pcrb, ZeroPriorIsBitIdenticalToCrbAndSmallPriorConverges) {
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(919191);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+    Vec2 j1, j2, k1, k2;
+    const double crb = model.Crb(g.u, g.q, &j1, &j2);
+    EXPECT_EQ(model.Pcrb(g.u, g.q, Mat2::Zero(), &k1, &k2), crb);
+    EXPECT_EQ(j1, k1);
+    EXPECT_EQ(j2, k2);
+    // A -> 0: f(A) = crb - tr(C A C) + O(|A|^2), so |f - crb| <= |A| crb^2
+    // (1 + O(|A| crb)); with |A| = 1e-9 crb^-1 the limit is reached to ~1e-9.
+    const Mat2 a = RandomPriorInformation(rng);
+    const Mat2 tiny = a * (1e-9 / (a.norm() * crb));
+    const double f = model.Pcrb(g.u, g.q, tiny);
+    EXPECT_LE(f, crb);
+    EXPECT_NEAR(f, crb, 2e-9 * crb) << "trial " << trial;
+  }
+}
+
 }  // namespace
 }  // namespace bisac

@@ -1,0 +1,114 @@
+#include "core/sca_starts.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "core/least_violation_plan.h"
+
+namespace bisac {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Vec2& Pos(UavPair& q, int m) { return m == 0 ? q.q1 : q.q2; }
+
+// Offsets of the basin samples within a mobility disc of radius L: the
+// center, 12 points on the rim and 6 at half radius.
+std::vector<Vec2> RingOffsets(double step) {
+  std::vector<Vec2> offsets;
+  offsets.push_back(Vec2::Zero());
+  for (int i = 0; i < 12; ++i) {
+    const double a = 2.0 * M_PI * i / 12.0;
+    offsets.push_back((1.0 - 1e-6) * step * Vec2(std::cos(a), std::sin(a)));
+  }
+  for (int i = 0; i < 6; ++i) {
+    const double a = 2.0 * M_PI * (i + 0.5) / 6.0;
+    offsets.push_back(0.5 * step * Vec2(std::cos(a), std::sin(a)));
+  }
+  return offsets;
+}
+
+}  // namespace
+
+bool NearSingular(double f, const Vec4& J_f_x) {
+  if (!std::isfinite(f) || !(f > 0.0) || !J_f_x.allFinite()) return true;
+  return J_f_x.norm() > 1e6 * f;
+}
+
+bool LeaveSingularStart(const ScaSlot& slot, UavPair* q) {
+  const SlotEvaluator& ev = slot.evaluator();
+  const Vec2 u = ev.problem().u_hat;
+  const double f0 = ev.Crb(*q);
+  UavPair best = *q;
+  double best_f = std::isfinite(f0) ? f0 : kInf;
+  bool found = false;
+  for (double s : {1e-3, 1e-2, 1e-1}) {
+    for (int variant = 0; variant < 4; ++variant) {
+      UavPair t = *q;
+      for (int m = 0; m < 2; ++m) {
+        if (!slot.plan().free[m]) continue;
+        const Vec2 toward = UnitOr(u - Pos(t, m), Vec2(1.0, 0.0));
+        const Vec2 perp(-toward.y(), toward.x());
+        const Vec2 dirs[4] = {perp, -perp, toward, -toward};
+        Pos(t, m) += s * slot.step_m() * dirs[(variant + m) % 4];
+      }
+      slot.Repair(&t);
+      Vec2 j1, j2;
+      const double f = ev.Crb(t, &j1, &j2);
+      if (std::isfinite(f) && j1.allFinite() && j2.allFinite() && f < best_f) {
+        best = t;
+        best_f = f;
+        found = true;
+      }
+    }
+  }
+  if (found) *q = best;
+  return found;
+}
+
+std::vector<UavPair> RestartCandidates(const ScaSlot& slot, const UavPair& incumbent,
+                                       double incumbent_f, bool incumbent_converged,
+                                       double rel_tolerance, int max_starts) {
+  const std::vector<Vec2> offsets = RingOffsets(slot.step_m());
+  const SlotPlan& plan = slot.plan();
+  const int n0 = plan.free[0] ? static_cast<int>(offsets.size()) : 1;
+  const int n1 = plan.free[1] ? static_cast<int>(offsets.size()) : 1;
+  const double bar = incumbent_converged ? incumbent_f * (1.0 - rel_tolerance) : kInf;
+  std::vector<std::pair<double, UavPair>> scored;
+  for (int i = 0; i < n0; ++i) {
+    for (int j = 0; j < n1; ++j) {
+      UavPair q = plan.fixed;
+      if (plan.free[0]) q.q1 = slot.previous(0) + offsets[i];
+      if (plan.free[1]) q.q2 = slot.previous(1) + offsets[j];
+      // The basin check: the objective first (cheap), the repair only for a
+      // sample that would qualify.
+      const double f = slot.evaluator().Crb(q);
+      if (!(f < bar) && slot.EnforcedFeasible(q)) continue;
+      if (!slot.EnforcedFeasible(q) && !slot.Repair(&q)) continue;
+      const double f_repaired = slot.evaluator().Crb(q);
+      if (!std::isfinite(f_repaired) || !(f_repaired < bar)) continue;
+      scored.push_back({f_repaired, q});
+    }
+  }
+  std::sort(scored.begin(), scored.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<UavPair> out;
+  // Skip starts close to the incumbent or to an accepted start: they lie in
+  // a basin already explored.
+  auto far = [&slot](const UavPair& a, const UavPair& b) {
+    return (a.q1 - b.q1).norm() + (a.q2 - b.q2).norm() > 0.3 * slot.step_m();
+  };
+  for (const auto& entry : scored) {
+    if (static_cast<int>(out.size()) >= max_starts) break;
+    const UavPair& q = entry.second;
+    if (incumbent_converged && !far(q, incumbent)) continue;
+    bool distinct = true;
+    for (const UavPair& o : out) distinct = distinct && far(q, o);
+    if (distinct) out.push_back(q);
+  }
+  return out;
+}
+
+}  // namespace bisac

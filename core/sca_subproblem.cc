@@ -1,0 +1,188 @@
+#include "core/sca_subproblem.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/LU>
+#include <ceres/tiny_solver.h>
+
+namespace bisac {
+namespace {
+
+// A KKT system counts as solved below this residual (scaled units).
+constexpr double kKktTolerance = 1e-9;
+// Newton iterates until this residual (|r| ~1e-13 m in metres).
+constexpr double kNewtonTarget = 1e-14;
+
+// The KKT residual of sca_subproblem.h with its analytic Jacobian J_r_v
+// (column-major, as TinySolver stores it); at the Fischer-Burmeister kink
+// a = b = 0 the element (1 - 1/sqrt 2)(1, 1) of the generalized Jacobian.
+class KktResidual {
+ public:
+  using Scalar = double;
+  enum { NUM_RESIDUALS = kScaKktSize, NUM_PARAMETERS = kScaKktSize };
+
+  explicit KktResidual(const ConvexSubproblem& p)
+      : p_(p),
+        y_scale_(std::max(p.g.lpNorm<Eigen::Infinity>() +
+                              p.b.cwiseAbs().rowwise().sum().maxCoeff(),
+                          1e-300)) {}
+
+  double y_scale() const { return y_scale_; }
+
+  bool operator()(const double* v_in, double* r_out, double* J_r_v_out) const {
+    const Eigen::Map<const KktVector> v(v_in);
+    Eigen::Map<KktVector> r(r_out);
+    const int nv = p_.num_vars, nc = p_.NumConstraints();
+    Vec4 x = p_.x_k;
+    x.head(nv) = v.head(nv);
+    Vec4 stationarity = p_.g + p_.b * (x - p_.x_k);
+    const bool want_J = J_r_v_out != nullptr;
+    Eigen::Map<KktMatrix> J(want_J ? J_r_v_out : nullptr);
+    if (want_J) {
+      J.setIdentity();  // the padding rows: x_i = x^k_i, y_j = 0
+      J.topLeftCorner<4, 4>() = p_.b;
+    }
+    for (int j = 0; j < nc; ++j) {
+      const int row = kScaMaxVars + j;
+      const double y = v[row];
+      Vec4 grad;
+      double curvature = 0.0;
+      int block = -1;
+      const double s = p_.Slack(j, x, &grad, &curvature, &block);
+      const double y_plus = std::max(y, 0.0);
+      stationarity -= y_plus * grad;
+      const double a = y / y_scale_;
+      const double rho = std::hypot(a, s);
+      r[row] = a + s - rho;
+      if (!want_J) continue;
+      if (block >= 0) {
+        J.block<2, 2>(2 * block, 2 * block) += (y_plus * curvature) * Mat2::Identity();
+      }
+      const double dphi_da = rho > 0.0 ? 1.0 - a / rho : 1.0 - M_SQRT1_2;
+      const double dphi_db = rho > 0.0 ? 1.0 - s / rho : 1.0 - M_SQRT1_2;
+      J.block<4, 1>(0, row) = y >= 0.0 ? Vec4(-grad / y_scale_) : Vec4::Zero();
+      J.block<1, 4>(row, 0) = dphi_db * grad.transpose();
+      J(row, row) = dphi_da / y_scale_;
+    }
+    r.head<4>() = stationarity / y_scale_;
+    for (int i = nv; i < kScaMaxVars; ++i) r[i] = v[i] - p_.x_k[i];
+    for (int j = nc; j < kScaMaxConstraints; ++j) r[kScaMaxVars + j] = v[kScaMaxVars + j];
+    if (want_J) {
+      J.topLeftCorner<4, 4>() /= y_scale_;
+      for (int i = nv; i < kScaMaxVars; ++i) {
+        J.row(i).setZero();
+        J(i, i) = 1.0;
+      }
+      for (int j = nc; j < kScaMaxConstraints; ++j) {
+        J.row(kScaMaxVars + j).setZero();
+        J(kScaMaxVars + j, kScaMaxVars + j) = 1.0;
+      }
+    }
+    return r.allFinite();
+  }
+
+ private:
+  const ConvexSubproblem& p_;
+  const double y_scale_;
+};
+
+// Semismooth Newton on r(v) = 0 with Armijo backtracking on 1/2 |r|^2
+// (the Newton direction d = -J^-1 r is a descent direction of the merit
+// wherever J is the generalized Jacobian of a semismooth r).
+void NewtonSolve(const KktResidual& residual, KktVector* v) {
+  KktVector r, r_trial;
+  KktMatrix J;
+  if (!residual(v->data(), r.data(), J.data())) return;
+  for (int it = 0; it < 40; ++it) {
+    const double merit = r.squaredNorm();
+    if (r.lpNorm<Eigen::Infinity>() <= kNewtonTarget) return;
+    const KktVector d = J.partialPivLu().solve(-r);
+    if (!d.allFinite()) return;
+    double t = 1.0;
+    KktVector trial;
+    for (; t > 1e-12; t *= 0.5) {
+      trial = *v + t * d;
+      if (residual(trial.data(), r_trial.data(), nullptr) &&
+          r_trial.squaredNorm() <= (1.0 - 1e-4 * t) * merit) {
+        break;
+      }
+    }
+    if (!(t > 1e-12)) return;
+    *v = trial;
+    residual(v->data(), r.data(), J.data());
+  }
+}
+
+void CeresSolve(const KktResidual& residual, KktVector* v) {
+  ceres::TinySolver<KktResidual> solver;
+  solver.options.max_num_iterations = 60;
+  solver.options.gradient_tolerance = 1e-30;
+  solver.options.parameter_tolerance = 1e-16;
+  solver.options.function_tolerance = 1e-34;  // an absolute cost change
+  // 1/2 |r|^2 < 1e-28: |r| < 1.4e-14 in the scaled units (~1e-13 m).
+  solver.options.cost_threshold = 1e-28;
+  solver.Solve(residual, v);
+}
+
+}  // namespace
+
+double ConvexSubproblem::Slack(int j, const Vec4& x, Vec4* grad, double* curvature,
+                               int* block) const {
+  grad->setZero();
+  if (j < num_discs) {
+    const ScaledDisc& d = discs[j];
+    const Vec2 e = x.segment<2>(2 * d.block) - d.center;
+    grad->segment<2>(2 * d.block) = -e / d.radius;
+    *curvature = 1.0 / d.radius;
+    *block = d.block;
+    return (d.radius * d.radius - e.squaredNorm()) / (2.0 * d.radius);
+  }
+  const ScaledHalfplane& h = halfplanes[j - num_discs];
+  *grad = h.a;
+  *curvature = 0.0;
+  *block = -1;
+  return h.a.dot(x) - h.b;
+}
+
+SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& warm,
+                                   SubproblemSolver solver, int* solves) {
+  const KktResidual residual(p);
+  SubproblemSolution best;
+  auto attempt = [&](KktVector v) {
+    if (solver == SubproblemSolver::kNewton) {
+      NewtonSolve(residual, &v);
+    } else {
+      CeresSolve(residual, &v);
+    }
+    ++*solves;
+    KktVector r;
+    if (!residual(v.data(), r.data(), nullptr) || !v.allFinite()) return;
+    const double res = r.lpNorm<Eigen::Infinity>();
+    if (res < best.kkt_residual) {
+      best.kkt_residual = res;
+      best.v = v;
+      best.x = v.head<kScaMaxVars>();
+      best.ok = res <= kKktTolerance;
+    }
+  };
+  KktVector v0 = warm;
+  v0.segment(p.num_vars, kScaMaxVars - p.num_vars) =
+      p.x_k.segment(p.num_vars, kScaMaxVars - p.num_vars);
+  v0.tail(kScaMaxConstraints - p.NumConstraints()).setZero();
+  attempt(v0);
+  if (!best.ok) {
+    v0.setZero();
+    v0.head<kScaMaxVars>() = p.x_k;
+    attempt(v0);
+  }
+  if (!best.ok) {
+    // Every multiplier positive (y = y_s): a strongly convex Lagrangian, from
+    // which the iteration does not wander into y < 0 where it is concave.
+    v0.segment(kScaMaxVars, p.NumConstraints()).setConstant(residual.y_scale());
+    attempt(v0);
+  }
+  return best;
+}
+
+}  // namespace bisac
