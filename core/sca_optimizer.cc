@@ -45,12 +45,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string Sci(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.6e", v);
-  return buf;
-}
-
 struct RunResult {
   bool found_feasible = false;
   UavPair best;
@@ -410,17 +404,25 @@ void Finish(const SlotEvaluator& ev, const UavPair& result, bool converged,
   sum->termination = !sum->feasible ? ScaTermination::kInfeasible
                      : converged    ? ScaTermination::kConverged
                                     : ScaTermination::kMaxIterations;
-  std::ostringstream os;
-  os << "sca " << ToString(surrogate) << ": " << ToString(sum->termination) << " after "
-     << sum->iterations << " iterations";
+  // snprintf, not a stream: the line is built at every slot.
+  char buf[256];
+  int n = std::snprintf(buf, sizeof(buf), "sca %s: %s after %d iterations",
+                        std::string(ToString(surrogate)).c_str(),
+                        std::string(ToString(sum->termination)).c_str(), sum->iterations);
+  auto append = [&](const char* fmt, auto... args) {
+    if (n >= 0 && n < static_cast<int>(sizeof(buf))) {
+      n += std::snprintf(buf + n, sizeof(buf) - static_cast<size_t>(n), fmt, args...);
+    }
+  };
   if (!sum->crb_history_m2.empty()) {
-    os << ", CRB " << Sci(sum->crb_history_m2.front()) << " -> " << Sci(sum->crb_m2) << " m^2";
+    append(", CRB %.6e -> %.6e m^2", sum->crb_history_m2.front(), sum->crb_m2);
   }
   if (!sum->feasible) {
-    os << ", unmet " << ToString(sum->unmet) << " by " << Sci(sum->max_violation_m) << " m";
+    append(", unmet %s by %.6e m", std::string(ToString(sum->unmet)).c_str(),
+           sum->max_violation_m);
   }
-  if (sum->starts > 1) os << ", " << sum->starts << " starts";
-  sum->message = os.str();
+  if (sum->starts > 1) append(", %d starts", sum->starts);
+  sum->message = buf;
 }
 
 }  // namespace

@@ -73,19 +73,18 @@ std::vector<UavPair> RestartCandidates(const ScaSlot& slot, const UavPair& incum
                                        double rel_tolerance, int max_starts) {
   const std::vector<Vec2> offsets = RingOffsets(slot.step_m());
   const SlotPlan& plan = slot.plan();
-  const int n0 = plan.free[0] ? static_cast<int>(offsets.size()) : 1;
-  const int n1 = plan.free[1] ? static_cast<int>(offsets.size()) : 1;
   const double bar = incumbent_converged ? incumbent_f * (1.0 - rel_tolerance) : kInf;
+  // The basin check, one UAV at a time: each free UAV on its ring samples
+  // (around its previous position) with the other at the incumbent; the
+  // objective first (cheap), the repair only for a sample that qualifies.
   std::vector<std::pair<double, UavPair>> scored;
-  for (int i = 0; i < n0; ++i) {
-    for (int j = 0; j < n1; ++j) {
-      UavPair q = plan.fixed;
-      if (plan.free[0]) q.q1 = slot.previous(0) + offsets[i];
-      if (plan.free[1]) q.q2 = slot.previous(1) + offsets[j];
-      // The basin check: the objective first (cheap), the repair only for a
-      // sample that would qualify.
+  for (int m = 0; m < 2; ++m) {
+    if (!plan.free[m]) continue;
+    for (const Vec2& offset : offsets) {
+      UavPair q = incumbent;
+      (m == 0 ? q.q1 : q.q2) = slot.previous(m) + offset;
       const double f = slot.evaluator().Crb(q);
-      if (!(f < bar) && slot.EnforcedFeasible(q)) continue;
+      if (!(f < bar) || !std::isfinite(f)) continue;
       if (!slot.EnforcedFeasible(q) && !slot.Repair(&q)) continue;
       const double f_repaired = slot.evaluator().Crb(q);
       if (!std::isfinite(f_repaired) || !(f_repaired < bar)) continue;

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
-#include <Eigen/LU>
 #include <ceres/tiny_solver.h>
 
 namespace bisac {
@@ -11,8 +11,9 @@ namespace {
 
 // A KKT system counts as solved below this residual (scaled units).
 constexpr double kKktTolerance = 1e-9;
-// Newton iterates until this residual (|r| ~1e-13 m in metres).
-constexpr double kNewtonTarget = 1e-14;
+// Newton iterates until this residual (~1e-12 m in metres; the rounding
+// floor of the system is ~1e-15 times its condition).
+constexpr double kNewtonTarget = 1e-13;
 
 // The KKT residual of sca_subproblem.h with its analytic Jacobian J_r_v
 // (column-major, as TinySolver stores it); at the Fischer-Burmeister kink
@@ -53,7 +54,7 @@ class KktResidual {
       const double y_plus = std::max(y, 0.0);
       stationarity -= y_plus * grad;
       const double a = y / y_scale_;
-      const double rho = std::hypot(a, s);
+      const double rho = std::sqrt(a * a + s * s);  // both O(1): no overflow
       r[row] = a + s - rho;
       if (!want_J) continue;
       if (block >= 0) {
@@ -87,29 +88,66 @@ class KktResidual {
   const double y_scale_;
 };
 
+// Solves J d = -r on the rows and columns of the live unknowns (the
+// padding rows are identity with zero residual: d = 0 there) by Gaussian
+// elimination with partial pivoting. False when J is singular there.
+bool NewtonDirection(const KktMatrix& J, const KktVector& r, int nv, int nc, KktVector* d) {
+  int idx[kScaKktSize];
+  int n = 0;
+  for (int i = 0; i < nv; ++i) idx[n++] = i;
+  for (int j = 0; j < nc; ++j) idx[n++] = kScaMaxVars + j;
+  double a[kScaKktSize][kScaKktSize + 1];
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < n; ++k) a[i][k] = J(idx[i], idx[k]);
+    a[i][n] = -r[idx[i]];
+  }
+  for (int c = 0; c < n; ++c) {
+    int piv = c;
+    for (int i = c + 1; i < n; ++i) {
+      if (std::abs(a[i][c]) > std::abs(a[piv][c])) piv = i;
+    }
+    if (!(std::abs(a[piv][c]) > 0.0)) return false;
+    if (piv != c) std::swap(a[piv], a[c]);
+    for (int i = c + 1; i < n; ++i) {
+      const double m = a[i][c] / a[c][c];
+      if (m == 0.0) continue;
+      for (int k = c; k <= n; ++k) a[i][k] -= m * a[c][k];
+    }
+  }
+  d->setZero();
+  for (int i = n - 1; i >= 0; --i) {
+    double v = a[i][n];
+    for (int k = i + 1; k < n; ++k) v -= a[i][k] * (*d)[idx[k]];
+    (*d)[idx[i]] = v / a[i][i];
+  }
+  return d->allFinite();
+}
+
 // Semismooth Newton on r(v) = 0 with Armijo backtracking on 1/2 |r|^2
 // (the Newton direction d = -J^-1 r is a descent direction of the merit
 // wherever J is the generalized Jacobian of a semismooth r).
-void NewtonSolve(const KktResidual& residual, KktVector* v) {
-  KktVector r, r_trial;
+void NewtonSolve(const KktResidual& residual, int nv, int nc, KktVector* v) {
+  KktVector r, r_trial, d, trial;
   KktMatrix J;
   if (!residual(v->data(), r.data(), J.data())) return;
   for (int it = 0; it < 40; ++it) {
     const double merit = r.squaredNorm();
     if (r.lpNorm<Eigen::Infinity>() <= kNewtonTarget) return;
-    const KktVector d = J.partialPivLu().solve(-r);
-    if (!d.allFinite()) return;
+    if (!NewtonDirection(J, r, nv, nc, &d)) return;
+    // At most 12 halvings: a step that short means rounding has been
+    // reached (or a stall, which the caller's restarts handle).
     double t = 1.0;
-    KktVector trial;
-    for (; t > 1e-12; t *= 0.5) {
+    int halvings = 0;
+    for (; halvings <= 12; ++halvings, t *= 0.5) {
       trial = *v + t * d;
       if (residual(trial.data(), r_trial.data(), nullptr) &&
           r_trial.squaredNorm() <= (1.0 - 1e-4 * t) * merit) {
         break;
       }
     }
-    if (!(t > 1e-12)) return;
+    if (halvings > 12) return;
     *v = trial;
+    if (r_trial.lpNorm<Eigen::Infinity>() <= kNewtonTarget) return;
     residual(v->data(), r.data(), J.data());
   }
 }
@@ -151,7 +189,7 @@ SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& w
   SubproblemSolution best;
   auto attempt = [&](KktVector v) {
     if (solver == SubproblemSolver::kNewton) {
-      NewtonSolve(residual, &v);
+      NewtonSolve(residual, p.num_vars, p.NumConstraints(), &v);
     } else {
       CeresSolve(residual, &v);
     }

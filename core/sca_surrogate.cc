@@ -1,11 +1,19 @@
 #include "core/sca_surrogate.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 namespace bisac {
 
 Mat4 PositivePart(const Mat4& h, int n) {
   Mat4 out = Mat4::Zero();
+  // Positive definite already (the common case near a minimum): h itself,
+  // without an eigendecomposition.
+  if (n == 4 && h.llt().info() == Eigen::Success) return h;
+  if (n == 2 && h.topLeftCorner<2, 2>().llt().info() == Eigen::Success) {
+    out.topLeftCorner<2, 2>() = h.topLeftCorner<2, 2>();
+    return out;
+  }
   if (n == 2) {
     const Eigen::SelfAdjointEigenSolver<Mat2> es(h.topLeftCorner<2, 2>());
     const Vec2 lambda = es.eigenvalues().cwiseMax(0.0);

@@ -24,24 +24,27 @@ bool FiniteVec(const Vec2& v) { return v.allFinite(); }
 // semi-definite (diagonal >= 0, det >= -1e-12 max |a_ij|^2).
 template <typename Fail>
 bool PriorInformationIsValid(const Mat2& a, const Fail& fail) {
-  std::string value = "[[";  // appended piecewise: GCC 12 -Wrestrict false positive
-  value += Fmt(a(0, 0));
-  value += ", ";
-  value += Fmt(a(0, 1));
-  value += "], [";
-  value += Fmt(a(1, 0));
-  value += ", ";
-  value += Fmt(a(1, 1));
-  value += "]]";
+  auto value = [&a] {
+    std::string v = "[[";  // appended piecewise: GCC 12 -Wrestrict false positive
+    v += Fmt(a(0, 0));
+    v += ", ";
+    v += Fmt(a(0, 1));
+    v += "], [";
+    v += Fmt(a(1, 0));
+    v += ", ";
+    v += Fmt(a(1, 1));
+    v += "]]";
+    return v;
+  };
   const std::string field = "prior_information";
-  if (!a.allFinite()) return fail(field, value, "must be finite [1/m^2]");
+  if (!a.allFinite()) return fail(field, value(), "must be finite [1/m^2]");
   const double scale = a.cwiseAbs().maxCoeff();
   if (std::abs(a(0, 1) - a(1, 0)) > 1e-12 * scale) {
-    return fail(field, value, "must be symmetric [1/m^2]");
+    return fail(field, value(), "must be symmetric [1/m^2]");
   }
   const double det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
   if (a(0, 0) < 0.0 || a(1, 1) < 0.0 || det < -1e-12 * scale * scale) {
-    return fail(field, value, "must be positive semi-definite [1/m^2]");
+    return fail(field, value(), "must be positive semi-definite [1/m^2]");
   }
   return true;
 }

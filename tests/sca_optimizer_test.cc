@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include "core/channel.h"
@@ -773,6 +774,69 @@ TEST(SlotProblem, IsValidNamesTheField) {
   p.snr_threshold_db = kInf;
   EXPECT_FALSE(IsValid(p, &why));
   EXPECT_NE(why.find("snr_threshold_db"), std::string::npos) << why;
+}
+
+
+TEST(SlotProblem, IsValidChecksThePriorInformation) {
+  std::string why;
+  SlotProblem p;
+  p.prior_information << 0.5, 0.1, 0.1, 0.2;
+  EXPECT_TRUE(IsValid(p, &why)) << why;
+  const struct {
+    Mat2 a;
+    const char* rule;
+  } bad[] = {
+      {(Mat2() << std::nan(""), 0, 0, 1).finished(), "finite"},
+      {(Mat2() << 1, 0.5, 0.2, 1).finished(), "symmetric"},
+      {(Mat2() << -1, 0, 0, 1).finished(), "positive semi-definite"},
+      {(Mat2() << 1, 2, 2, 1).finished(), "positive semi-definite"},
+  };
+  for (const auto& b : bad) {
+    p.prior_information = b.a;
+    EXPECT_FALSE(IsValid(p, &why));
+    EXPECT_NE(why.find("prior_information"), std::string::npos) << why;
+    EXPECT_NE(why.find(b.rule), std::string::npos) << why;
+  }
+}
+
+// The prior-aware objective trace((A + P)^-1) (SPEC section 5, `pcrb`): on
+// seeded instances with A = (M_pos)^-1 from plausible prediction covariances
+// (position variances 0.5-20 m^2, correlation within +-0.8), the SCA is
+// feasible and within 0.1 % of the reference solver, which evaluates the same
+// objective (CrbModel::Pcrb) by exhaustive search; and its reported value is
+// the objective at its point.
+TEST(ScaOptimizer, PriorAwareObjectiveMatchesReference) {
+  const Scenario s;
+  Rng rng(777001);
+  const ReferenceSolver reference(s);
+  const ScaOptimizer sca(s, ScaOptions::FromScenario(s));
+  const CrbModel crb(s);
+  int solved = 0;
+  double worst = -kInf;
+  for (int i = 0; solved < 120 && i < 400; ++i) {
+    SlotProblem p = RandomSlot(s, rng, i);
+    const double vx = rng.Uniform(0.5, 20.0), vy = rng.Uniform(0.5, 20.0);
+    const double rho = rng.Uniform(-0.8, 0.8);
+    Mat2 m;
+    m << vx, rho * std::sqrt(vx * vy), rho * std::sqrt(vx * vy), vy;
+    p.prior_information = m.inverse();
+    p.prior_information(1, 0) = p.prior_information(0, 1);  // exactly symmetric
+    const ReferenceResult ref = reference.Solve(p);
+    if (!ref.found) continue;
+    ++solved;
+    SCOPED_TRACE("instance " + std::to_string(i) + ": " + Describe(p));
+    ScaSummary sum;
+    const UavPair q = sca.Solve(p, &sum);
+    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
+    EXPECT_EQ(sum.crb_m2, crb.Pcrb(p.u_hat, q, p.prior_information));
+    EXPECT_LT(sum.crb_m2, crb.Crb(p.u_hat, q));  // the prior adds information
+    const double gap = Ratio(sum.crb_m2, ref.crb_m2);
+    EXPECT_LE(gap, 1e-3) << sum.message;
+    worst = std::max(worst, gap);
+  }
+  EXPECT_GE(solved, 100);
+  std::printf("[pcrb] %d instances, worst gap to reference %+.3e\n", solved, worst);
 }
 
 }  // namespace
