@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include <ceres/tiny_solver.h>
@@ -88,19 +89,11 @@ class KktResidual {
   const double y_scale_;
 };
 
-// Solves J d = -r on the rows and columns of the live unknowns (the
-// padding rows are identity with zero residual: d = 0 there) by Gaussian
-// elimination with partial pivoting. False when J is singular there.
-bool NewtonDirection(const KktMatrix& J, const KktVector& r, int nv, int nc, KktVector* d) {
-  int idx[kScaKktSize];
-  int n = 0;
-  for (int i = 0; i < nv; ++i) idx[n++] = i;
-  for (int j = 0; j < nc; ++j) idx[n++] = kScaMaxVars + j;
-  double a[kScaKktSize][kScaKktSize + 1];
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < n; ++k) a[i][k] = J(idx[i], idx[k]);
-    a[i][n] = -r[idx[i]];
-  }
+// Solves a x = rhs for the n x n matrix a (n <= 9, row-major, rhs in column
+// n) by Gaussian elimination with partial pivoting, in place. False when a
+// is singular. Hand-written for the fixed tiny sizes: no LU/Cholesky
+// instantiation to build.
+bool SolveDense(double (*a)[kScaKktSize + 1], int n, double* x) {
   for (int c = 0; c < n; ++c) {
     int piv = c;
     for (int i = c + 1; i < n; ++i) {
@@ -114,13 +107,46 @@ bool NewtonDirection(const KktMatrix& J, const KktVector& r, int nv, int nc, Kkt
       for (int k = c; k <= n; ++k) a[i][k] -= m * a[c][k];
     }
   }
-  d->setZero();
   for (int i = n - 1; i >= 0; --i) {
     double v = a[i][n];
-    for (int k = i + 1; k < n; ++k) v -= a[i][k] * (*d)[idx[k]];
-    (*d)[idx[i]] = v / a[i][i];
+    for (int k = i + 1; k < n; ++k) v -= a[i][k] * x[k];
+    x[i] = v / a[i][i];
   }
+  return true;
+}
+
+// Solves J d = -r on the rows and columns of the live unknowns (the
+// padding rows are identity with zero residual: d = 0 there).
+bool NewtonDirection(const KktMatrix& J, const KktVector& r, int nv, int nc, KktVector* d) {
+  int idx[kScaKktSize];
+  int n = 0;
+  for (int i = 0; i < nv; ++i) idx[n++] = i;
+  for (int j = 0; j < nc; ++j) idx[n++] = kScaMaxVars + j;
+  double a[kScaKktSize][kScaKktSize + 1];
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < n; ++k) a[i][k] = J(idx[i], idx[k]);
+    a[i][n] = -r[idx[i]];
+  }
+  double x[kScaKktSize];
+  if (!SolveDense(a, n, x)) return false;
+  d->setZero();
+  for (int i = 0; i < n; ++i) (*d)[idx[i]] = x[i];
   return d->allFinite();
+}
+
+// The unconstrained minimizer x^k - B^-1 g of the subproblem's model.
+Vec4 UnconstrainedMinimizer(const ConvexSubproblem& p) {
+  const int n = p.num_vars;
+  double a[kScaKktSize][kScaKktSize + 1];
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < n; ++k) a[i][k] = p.b(i, k);
+    a[i][n] = -p.g[i];
+  }
+  double d[kScaKktSize];
+  Vec4 x = p.x_k;
+  if (!SolveDense(a, n, d)) return Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
+  for (int i = 0; i < n; ++i) x[i] += d[i];
+  return x;
 }
 
 // Semismooth Newton on r(v) = 0 with Armijo backtracking on 1/2 |r|^2
@@ -144,6 +170,9 @@ void NewtonSolve(const KktResidual& residual, int nv, int nc, KktVector* v) {
           r_trial.squaredNorm() <= (1.0 - 1e-4 * t) * merit) {
         break;
       }
+      // Solved to the acceptance tolerance and the full step no longer
+      // helps: rounding level, stop here.
+      if (halvings == 0 && r.lpNorm<Eigen::Infinity>() <= kKktTolerance) return;
     }
     if (halvings > 12) return;
     *v = trial;
@@ -152,15 +181,33 @@ void NewtonSolve(const KktResidual& residual, int nv, int nc, KktVector* v) {
   }
 }
 
+// TinySolver on dynamic-size Eigen types (NumResiduals() = 9): one
+// instantiation of its LDLT and loops, not an unrolled fixed 9 x 9 one (the
+// build cost of the former per-(variables, constraints) types).
+class DynamicKktResidual {
+ public:
+  using Scalar = double;
+  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = Eigen::Dynamic };
+  explicit DynamicKktResidual(const KktResidual& r) : r_(r) {}
+  int NumResiduals() const { return kScaKktSize; }
+  int NumParameters() const { return kScaKktSize; }
+  bool operator()(const double* v, double* r, double* J) const { return r_(v, r, J); }
+
+ private:
+  const KktResidual& r_;
+};
+
 void CeresSolve(const KktResidual& residual, KktVector* v) {
-  ceres::TinySolver<KktResidual> solver;
+  ceres::TinySolver<DynamicKktResidual> solver;
   solver.options.max_num_iterations = 60;
   solver.options.gradient_tolerance = 1e-30;
   solver.options.parameter_tolerance = 1e-16;
   solver.options.function_tolerance = 1e-34;  // an absolute cost change
   // 1/2 |r|^2 < 1e-28: |r| < 1.4e-14 in the scaled units (~1e-13 m).
   solver.options.cost_threshold = 1e-28;
-  solver.Solve(residual, v);
+  Eigen::VectorXd x = *v;
+  solver.Solve(DynamicKktResidual(residual), &x);
+  *v = x;
 }
 
 }  // namespace
@@ -208,6 +255,26 @@ SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& w
   v0.segment(p.num_vars, kScaMaxVars - p.num_vars) =
       p.x_k.segment(p.num_vars, kScaMaxVars - p.num_vars);
   v0.tail(kScaMaxConstraints - p.NumConstraints()).setZero();
+  // The unconstrained minimizer x^k - B^-1 g: the solution when it meets
+  // every constraint (y = 0); checked by the same residual.
+  const int nv = p.num_vars, nc = p.NumConstraints();
+  if (nv > 0) {
+    KktVector vu = KktVector::Zero();
+    vu.head<kScaMaxVars>() = UnconstrainedMinimizer(p);
+    bool inside = vu.allFinite();
+    for (int j = 0; j < nc && inside; ++j) {
+      Vec4 grad;
+      double curvature;
+      int block;
+      if (p.Slack(j, vu.head<kScaMaxVars>(), &grad, &curvature, &block) < 0.0) {
+        inside = false;
+      }
+    }
+    if (inside) {
+      attempt(vu);
+      if (best.ok) return best;
+    }
+  }
   attempt(v0);
   if (!best.ok) {
     v0.setZero();

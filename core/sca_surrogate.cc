@@ -1,28 +1,70 @@
 #include "core/sca_surrogate.h"
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
+#include <cmath>
 
 namespace bisac {
+namespace {
+
+// Eigendecomposition of a symmetric n x n block (n <= 4) by cyclic Jacobi
+// rotations: a = V diag(lambda) V^T. Hand-written rather than Eigen's
+// SelfAdjointEigenSolver, whose instantiation dominated this file's build
+// (268 s, 1.5 GB with the sanitizer flags); for n <= 4 it converges in a few
+// sweeps to rounding.
+void SymmetricEigen(Mat4 a, int n, Vec4* lambda, Mat4* v) {
+  v->setIdentity();
+  for (int sweep = 0; sweep < 30; ++sweep) {
+    double off = 0.0, diag = 0.0;
+    for (int p = 0; p < n; ++p) {
+      diag += a(p, p) * a(p, p);
+      for (int q = p + 1; q < n; ++q) off += a(p, q) * a(p, q);
+    }
+    if (!(off > 1e-32 * diag)) break;
+    for (int p = 0; p < n; ++p) {
+      for (int q = p + 1; q < n; ++q) {
+        if (a(p, q) == 0.0) continue;
+        // The rotation annihilating a(p, q) (Golub & Van Loan, Alg. 8.4.1).
+        const double theta = (a(q, q) - a(p, p)) / (2.0 * a(p, q));
+        const double t = (theta >= 0.0 ? 1.0 : -1.0) /
+                         (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+        const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
+        for (int k = 0; k < n; ++k) {
+          const double akp = a(k, p), akq = a(k, q);
+          a(k, p) = c * akp - s * akq;
+          a(k, q) = s * akp + c * akq;
+        }
+        for (int k = 0; k < n; ++k) {
+          const double apk = a(p, k), aqk = a(q, k);
+          a(p, k) = c * apk - s * aqk;
+          a(q, k) = s * apk + c * aqk;
+        }
+        for (int k = 0; k < n; ++k) {
+          const double vkp = (*v)(k, p), vkq = (*v)(k, q);
+          (*v)(k, p) = c * vkp - s * vkq;
+          (*v)(k, q) = s * vkp + c * vkq;
+        }
+      }
+    }
+  }
+  lambda->setZero();
+  for (int p = 0; p < n; ++p) (*lambda)[p] = a(p, p);
+}
+
+}  // namespace
 
 Mat4 PositivePart(const Mat4& h, int n) {
   Mat4 out = Mat4::Zero();
-  // Positive definite already (the common case near a minimum): h itself,
-  // without an eigendecomposition.
-  if (n == 4 && h.llt().info() == Eigen::Success) return h;
-  if (n == 2 && h.topLeftCorner<2, 2>().llt().info() == Eigen::Success) {
-    out.topLeftCorner<2, 2>() = h.topLeftCorner<2, 2>();
+  if (n <= 0 || n > 4) return out;
+  Vec4 lambda;
+  Mat4 v;
+  SymmetricEigen(h, n, &lambda, &v);
+  if (lambda.head(n).minCoeff() >= 0.0) {  // already PSD: h itself
+    out.topLeftCorner(n, n) = h.topLeftCorner(n, n);
     return out;
   }
-  if (n == 2) {
-    const Eigen::SelfAdjointEigenSolver<Mat2> es(h.topLeftCorner<2, 2>());
-    const Vec2 lambda = es.eigenvalues().cwiseMax(0.0);
-    out.topLeftCorner<2, 2>() = es.eigenvectors() * lambda.asDiagonal() *
-                                es.eigenvectors().transpose();
-  } else if (n == 4) {
-    const Eigen::SelfAdjointEigenSolver<Mat4> es(h);
-    const Vec4 lambda = es.eigenvalues().cwiseMax(0.0);
-    out = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+  for (int k = 0; k < n; ++k) {
+    if (lambda[k] <= 0.0) continue;
+    out.topLeftCorner(n, n) +=
+        lambda[k] * v.col(k).head(n) * v.col(k).head(n).transpose();
   }
   return out;
 }
