@@ -11,9 +11,13 @@
 //   BM_ScaSlotSolve/<surrogate>/<class>  a whole slot solve, ScaOptions from
 //                                        the scenario (k_max 20, eta 1e-4,
 //                                        2 restarts for proximal)
+//   BM_ScaSlotSolve/proximal_<variant>/<class>  the same with Ceres TinySolver
+//                                        for every KKT system (ceres_tiny_solver),
+//                                        the first-order tau I surrogate
+//                                        (first_order), or both
 //   BM_ReferenceSolve/<class>            the exhaustive reference solver
 //
-// Counters (per solve): sca_iters, subproblems (Ceres TinySolver runs),
+// Counters (per solve): sca_iters, subproblems (KKT solver runs),
 // starts; for whole solves crb_gap_mean / crb_gap_max = CRB / CRB_reference
 // - 1 over the set (computed once, outside the timed loop), and
 // off_0.1pct = problems more than 0.1 % above the reference.
@@ -65,11 +69,22 @@ ProblemSet& Set() {
   return set;
 }
 
-void ScaBench(benchmark::State& state, ScaSurrogate surrogate, Class c, bool one_step) {
+// A variant of the proximal scheme (docs/optimizer.md compares them).
+struct Variant {
+  const char* name;
+  ScaCurvature curvature;
+  SubproblemSolver solver;
+};
+constexpr Variant kDefault{"", ScaCurvature::kHessian, SubproblemSolver::kNewton};
+
+void ScaBench(benchmark::State& state, ScaSurrogate surrogate, Class c, bool one_step,
+              Variant variant) {
   ProblemSet& set = Set();
   const std::vector<SlotProblem>& problems = set.Get(c);
   ScaOptions opt = ScaOptions::FromScenario(set.scenario);
   opt.surrogate = surrogate;
+  opt.curvature = variant.curvature;
+  opt.subproblem_solver = variant.solver;
   if (one_step) {
     opt.max_iterations = 1;
     opt.max_restarts = 0;
@@ -133,9 +148,25 @@ void Register() {
   for (ScaSurrogate s : {ScaSurrogate::kProximal, ScaSurrogate::kLetter}) {
     for (Class c : {Class::kSemiDynamic, Class::kManeuverable}) {
       const std::string tail = std::string(ToString(s)) + "/" + Name(c);
-      benchmark::RegisterBenchmark(("BM_ScaOneStep/" + tail).c_str(), ScaBench, s, c, true)
+      benchmark::RegisterBenchmark(("BM_ScaOneStep/" + tail).c_str(), ScaBench, s, c, true,
+                                   kDefault)
           ->Unit(benchmark::kMicrosecond);
-      benchmark::RegisterBenchmark(("BM_ScaSlotSolve/" + tail).c_str(), ScaBench, s, c, false)
+      benchmark::RegisterBenchmark(("BM_ScaSlotSolve/" + tail).c_str(), ScaBench, s, c, false,
+                                   kDefault)
+          ->Unit(benchmark::kMicrosecond);
+    }
+  }
+  // The proximal scheme's alternatives: Ceres TinySolver for every KKT
+  // system, and the first-order (tau I) surrogate.
+  for (const Variant& v : {Variant{"ceres_tiny_solver", ScaCurvature::kHessian,
+                                   SubproblemSolver::kCeresTinySolver},
+                           Variant{"first_order", ScaCurvature::kIdentity,
+                                   SubproblemSolver::kNewton},
+                           Variant{"first_order_ceres", ScaCurvature::kIdentity,
+                                   SubproblemSolver::kCeresTinySolver}}) {
+    for (Class c : {Class::kSemiDynamic, Class::kManeuverable}) {
+      const std::string name = std::string("BM_ScaSlotSolve/proximal_") + v.name + "/" + Name(c);
+      benchmark::RegisterBenchmark(name.c_str(), ScaBench, ScaSurrogate::kProximal, c, false, v)
           ->Unit(benchmark::kMicrosecond);
     }
   }
