@@ -2,7 +2,9 @@
 // u_hat): exhaustive search of the feasible set, used by tests and
 // benchmarks to certify the SCA's answers. It shares no code with the SCA
 // (sca_optimizer.cc, slot_problem.cc); objective and constraints are
-// evaluated here from CrbModel, ChannelModel and ComputeRobustDisc only.
+// evaluated here from CrbModel, ChannelModel and ComputeRobustDisc only. The
+// objective is the slot's: CrbModel::Pcrb with the problem's
+// prior_information (the CRB when it is zero).
 //
 // Method: a polar grid over each movable UAV's mobility disc (center plus
 // rings i = 1..N of 8 i points: 441 points for N = 10), points on the SNR

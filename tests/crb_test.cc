@@ -52,52 +52,62 @@ Geometry RandomGeometry(std::mt19937_64& rng, double altitude) {
   }
 }
 
+// The analytic gradient of the objective with prior information a (zero:
+// the CRB itself, CrbModel::Pcrb returning CrbModel::Crb bit for bit)
+// against central differences of its value. Error budget (for the CRB; the
+// prior adds three non-negative terms to det and tr A to the trace, no
+// cancellation, so the same budget holds):
+//   Step h = 1e-5 ell. Error of the central difference D(h) of f = CRB:
+//  * truncation c h^2 + O(h^4), c = f'''/6. Estimated from the same data by
+//    D(2h) - D(h) = 3 c h^2 + O(h^4): |trunc| ~ |D(2h) - D(h)| / 3; we
+//    allow twice that (the O(h^4) remainder and the rounding inside the
+//    estimate itself).
+//  * rounding: the CRB is computed to relative accuracy delta_f; the only
+//    cancellation is in cross = r1x r2y - r1y r2x, relative error
+//    <= eps |r1||r2| / |cross| <= 10 eps (|sin| >= 0.1), doubled in 1/cross^2;
+//    the ~30 other operations add <= 30 eps: delta_f = 64 eps is generous.
+//    D(h) then errs by <= delta_f f / h (two evaluations, over 2h).
+//  tol = 2 |D(2h) - D(h)| / 3 + 2 delta_f f / h.
+// With h = 1e-5 ell the rounding part is 2 * 64 * 2.2e-16 / 1e-5 = 2.8e-9 of
+// the natural gradient scale f / ell, and the truncation (f''' ~ K f / ell^3,
+// K ~ 1e2) ~ 1e-8 f / ell. We also assert tol <= 1e-6 f / ell so the test
+// cannot become vacuous: a wrong gradient term is O(f / ell).
+void ExpectGradientMatchesCentralDifference(const CrbModel& model, const Geometry& g,
+                                            const Mat2& a, int trial) {
+  const double delta_f = 64.0 * kEps;
+  Vec2 j1, j2;
+  const double f = model.Pcrb(g.u, g.q, a, &j1, &j2);
+  ASSERT_TRUE(std::isfinite(f));
+  const double h = 1e-5 * g.ell;
+  for (int m = 0; m < 2; ++m) {
+    for (int k = 0; k < 2; ++k) {
+      auto diff = [&](double step) {
+        UavPair qp = g.q, qm = g.q;
+        Vec2& p = m == 0 ? qp.q1 : qp.q2;
+        Vec2& n = m == 0 ? qm.q1 : qm.q2;
+        p[k] += step;
+        n[k] -= step;
+        return (model.Pcrb(g.u, qp, a) - model.Pcrb(g.u, qm, a)) / (p[k] - n[k]);
+      };
+      const double d1 = diff(h);
+      const double d2 = diff(2.0 * h);
+      const double tol = 2.0 * std::abs(d2 - d1) / 3.0 + 2.0 * delta_f * f / h;
+      ASSERT_LE(tol, 1e-6 * f / g.ell) << "trial " << trial;
+      const double analytic = m == 0 ? j1[k] : j2[k];
+      EXPECT_NEAR(analytic, d1, tol)
+          << "trial " << trial << " dCRB/dq" << (m + 1) << "[" << k << "], f = " << f
+          << ", ell = " << g.ell;
+    }
+  }
+}
+
 TEST(CrbGradient, MatchesCentralDifferenceOn200Geometries) {
-  // Step h = 1e-5 ell. Error of the central difference D(h) of f = CRB:
-  //  * truncation c h^2 + O(h^4), c = f'''/6. Estimated from the same data by
-  //    D(2h) - D(h) = 3 c h^2 + O(h^4): |trunc| ~ |D(2h) - D(h)| / 3; we
-  //    allow twice that (the O(h^4) remainder and the rounding inside the
-  //    estimate itself).
-  //  * rounding: the CRB is computed to relative accuracy delta_f; the only
-  //    cancellation is in cross = r1x r2y - r1y r2x, relative error
-  //    <= eps |r1||r2| / |cross| <= 10 eps (|sin| >= 0.1), doubled in 1/cross^2;
-  //    the ~30 other operations add <= 30 eps: delta_f = 64 eps is generous.
-  //    D(h) then errs by <= delta_f f / h (two evaluations, over 2h).
-  //  tol = 2 |D(2h) - D(h)| / 3 + 2 delta_f f / h.
-  // With h = 1e-5 ell the rounding part is 2 * 64 * 2.2e-16 / 1e-5 = 2.8e-9 of
-  // the natural gradient scale f / ell, and the truncation (f''' ~ K f / ell^3,
-  // K ~ 1e2) ~ 1e-8 f / ell. We also assert tol <= 1e-6 f / ell so the test
-  // cannot become vacuous: a wrong gradient term is O(f / ell).
   const Scenario s;
   const CrbModel model(s);
   std::mt19937_64 rng(424242);
-  const double delta_f = 64.0 * kEps;
   for (int trial = 0; trial < 200; ++trial) {
     const Geometry g = RandomGeometry(rng, s.altitude1_m);
-    Vec2 j1, j2;
-    const double f = model.Crb(g.u, g.q, &j1, &j2);
-    ASSERT_TRUE(std::isfinite(f));
-    const double h = 1e-5 * g.ell;
-    for (int m = 0; m < 2; ++m) {
-      for (int k = 0; k < 2; ++k) {
-        auto diff = [&](double step) {
-          UavPair qp = g.q, qm = g.q;
-          Vec2& p = m == 0 ? qp.q1 : qp.q2;
-          Vec2& n = m == 0 ? qm.q1 : qm.q2;
-          p[k] += step;
-          n[k] -= step;
-          return (model.Crb(g.u, qp) - model.Crb(g.u, qm)) / (p[k] - n[k]);
-        };
-        const double d1 = diff(h);
-        const double d2 = diff(2.0 * h);
-        const double tol = 2.0 * std::abs(d2 - d1) / 3.0 + 2.0 * delta_f * f / h;
-        ASSERT_LE(tol, 1e-6 * f / g.ell) << "trial " << trial;
-        const double analytic = m == 0 ? j1[k] : j2[k];
-        EXPECT_NEAR(analytic, d1, tol)
-            << "trial " << trial << " dCRB/dq" << (m + 1) << "[" << k << "], f = " << f
-            << ", ell = " << g.ell;
-      }
-    }
+    ExpectGradientMatchesCentralDifference(model, g, Mat2::Zero(), trial);
   }
 }
 
@@ -342,35 +352,14 @@ TEST(CrbHessian, WithPriorInformationMatchesCentralDifferences) {
 }
 
 TEST(Pcrb, GradientWithPriorMatchesCentralDifference) {
-  // The same budget as CrbGradient.MatchesCentralDifferenceOn200Geometries
-  // (the prior adds three non-negative terms to det and tr A to the trace,
-  // no cancellation): tol = 2 |D(2h) - D(h)| / 3 + 2 delta_f f / h.
   const Scenario s;
   const CrbModel model(s);
   std::mt19937_64 rng(717171);
-  const double delta_f = 64.0 * kEps;
   for (int trial = 0; trial < 200; ++trial) {
     const Geometry g = RandomGeometry(rng, s.altitude1_m);
     const Mat2 a = RandomPriorInformation(rng);
-    Vec2 j1, j2;
-    const double f = model.Pcrb(g.u, g.q, a, &j1, &j2);
-    ASSERT_TRUE(std::isfinite(f));
-    ASSERT_LT(f, model.Crb(g.u, g.q));  // a prior can only add information
-    const double h = 1e-5 * g.ell;
-    for (int k = 0; k < 4; ++k) {
-      auto diff = [&](double step) {
-        UavPair qp = g.q, qm = g.q;
-        double& p = (k < 2 ? qp.q1 : qp.q2)[k % 2];
-        double& n = (k < 2 ? qm.q1 : qm.q2)[k % 2];
-        p += step;
-        n -= step;
-        return (model.Pcrb(g.u, qp, a) - model.Pcrb(g.u, qm, a)) / (p - n);
-      };
-      const double d1 = diff(h), d2 = diff(2.0 * h);
-      const double tol = 2.0 * std::abs(d2 - d1) / 3.0 + 2.0 * delta_f * f / h;
-      ASSERT_LE(tol, 1e-6 * f / g.ell) << "trial " << trial;
-      EXPECT_NEAR(k < 2 ? j1[k % 2] : j2[k % 2], d1, tol) << "trial " << trial << " k " << k;
-    }
+    ASSERT_LT(model.Pcrb(g.u, g.q, a), model.Crb(g.u, g.q));  // a prior adds information
+    ExpectGradientMatchesCentralDifference(model, g, a, trial);
   }
 }
 
