@@ -232,6 +232,7 @@ double ConvexSubproblem::Slack(int j, const Vec4& x, Vec4* grad, double* curvatu
 
 SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& warm,
                                    SubproblemSolver solver, int* solves) {
+  // (solver is switched to TinySolver for Newton's last resort below.)
   const KktResidual residual(p);
   SubproblemSolution best;
   auto attempt = [&](KktVector v) {
@@ -255,6 +256,7 @@ SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& w
   v0.segment(p.num_vars, kScaMaxVars - p.num_vars) =
       p.x_k.segment(p.num_vars, kScaMaxVars - p.num_vars);
   v0.tail(kScaMaxConstraints - p.NumConstraints()).setZero();
+  const KktVector warm_start = v0;
   // The unconstrained minimizer x^k - B^-1 g: the solution when it meets
   // every constraint (y = 0); checked by the same residual.
   const int nv = p.num_vars, nc = p.NumConstraints();
@@ -286,6 +288,13 @@ SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& w
     // which the iteration does not wander into y < 0 where it is concave.
     v0.segment(kScaMaxVars, p.NumConstraints()).setConstant(residual.y_scale());
     attempt(v0);
+  }
+  if (!best.ok && solver == SubproblemSolver::kNewton) {
+    // Newton's last resort: Levenberg-Marquardt from the warm start. Needed
+    // by the letter's near-linear objective (tau -> 1e-6 |g|), where the
+    // system is nearly degenerate and the undamped steps stall.
+    solver = SubproblemSolver::kCeresTinySolver;
+    attempt(warm_start);
   }
   return best;
 }
