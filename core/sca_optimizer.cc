@@ -25,9 +25,9 @@
 #include "core/sca_optimizer.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <exception>
 #include <limits>
 #include <sstream>
@@ -404,25 +404,27 @@ void Finish(const SlotEvaluator& ev, const UavPair& result, bool converged,
   sum->termination = !sum->feasible ? ScaTermination::kInfeasible
                      : converged    ? ScaTermination::kConverged
                                     : ScaTermination::kMaxIterations;
-  // snprintf, not a stream: the line is built at every slot.
-  char buf[256];
-  int n = std::snprintf(buf, sizeof(buf), "sca %s: %s after %d iterations",
-                        std::string(ToString(surrogate)).c_str(),
-                        std::string(ToString(sum->termination)).c_str(), sum->iterations);
-  auto append = [&](const char* fmt, auto... args) {
-    if (n >= 0 && n < static_cast<int>(sizeof(buf))) {
-      n += std::snprintf(buf + n, sizeof(buf) - static_cast<size_t>(n), fmt, args...);
-    }
+  // std::to_chars, not a stream or printf: the line is built at every slot.
+  auto sci = [](double v) {
+    char buf[32];
+    const auto end = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::scientific, 6);
+    return std::string(buf, end.ptr);
   };
+  std::string& m = sum->message;
+  m = "sca ";
+  m += ToString(surrogate);
+  m += ": ";
+  m += ToString(sum->termination);
+  m += " after " + std::to_string(sum->iterations) + " iterations";
   if (!sum->crb_history_m2.empty()) {
-    append(", CRB %.6e -> %.6e m^2", sum->crb_history_m2.front(), sum->crb_m2);
+    m += ", CRB " + sci(sum->crb_history_m2.front()) + " -> " + sci(sum->crb_m2) + " m^2";
   }
   if (!sum->feasible) {
-    append(", unmet %s by %.6e m", std::string(ToString(sum->unmet)).c_str(),
-           sum->max_violation_m);
+    m += ", unmet ";
+    m += ToString(sum->unmet);
+    m += " by " + sci(sum->max_violation_m) + " m";
   }
-  if (sum->starts > 1) append(", %d starts", sum->starts);
-  sum->message = buf;
+  if (sum->starts > 1) m += ", " + std::to_string(sum->starts) + " starts";
 }
 
 }  // namespace

@@ -49,11 +49,33 @@ void SymmetricEigen(Mat4 a, int n, Vec4* lambda, Mat4* v) {
   for (int p = 0; p < n; ++p) (*lambda)[p] = a(p, p);
 }
 
+// True when the leading n x n block of h is positive definite (a Cholesky
+// factorization succeeds): the common case near a minimum, ~n^3/6 flops.
+bool PositiveDefinite(const Mat4& h, int n) {
+  double l[4][4] = {};
+  for (int j = 0; j < n; ++j) {
+    double d = h(j, j);
+    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
+    if (!(d > 0.0)) return false;
+    l[j][j] = std::sqrt(d);
+    for (int i = j + 1; i < n; ++i) {
+      double v = h(i, j);
+      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
+      l[i][j] = v / l[j][j];
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 Mat4 PositivePart(const Mat4& h, int n) {
   Mat4 out = Mat4::Zero();
   if (n <= 0 || n > 4) return out;
+  if (PositiveDefinite(h, n)) {
+    out.topLeftCorner(n, n) = h.topLeftCorner(n, n);
+    return out;
+  }
   Vec4 lambda;
   Mat4 v;
   SymmetricEigen(h, n, &lambda, &v);

@@ -265,7 +265,7 @@ TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
     if (sum.solve_time_us > set.cases[slowest].proximal_summary.solve_time_us) slowest = i;
   }
   std::printf(
-      "[proximal] Ceres TinySolver KKT solves %lld (%.1f per slot), not converged %lld; "
+      "[proximal] KKT solves %lld (%.1f per slot), not converged %lld; "
       "majorization rejections %lld; SCA runs %lld (%.2f per slot)\n",
       solves, static_cast<double>(solves) / set.cases.size(), failures, rejections,
       total_starts, static_cast<double>(total_starts) / set.cases.size());
