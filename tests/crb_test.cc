@@ -52,6 +52,19 @@ Geometry RandomGeometry(std::mt19937_64& rng, double altitude) {
   }
 }
 
+// Runs check(model, geometry, rng, trial) on n random geometries of the
+// default scenario drawn from seed (the rng is passed on for further draws).
+template <typename Check>
+void ForRandomGeometries(uint64_t seed, int n, const Check& check) {
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(seed);
+  for (int trial = 0; trial < n; ++trial) {
+    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+    check(model, g, rng, trial);
+  }
+}
+
 // The analytic gradient of the objective with prior information a (zero:
 // the CRB itself, CrbModel::Pcrb returning CrbModel::Crb bit for bit)
 // against central differences of its value. Error budget (for the CRB; the
@@ -102,13 +115,10 @@ void ExpectGradientMatchesCentralDifference(const CrbModel& model, const Geometr
 }
 
 TEST(CrbGradient, MatchesCentralDifferenceOn200Geometries) {
-  const Scenario s;
-  const CrbModel model(s);
-  std::mt19937_64 rng(424242);
-  for (int trial = 0; trial < 200; ++trial) {
-    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+  ForRandomGeometries(424242, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64&, int trial) {
     ExpectGradientMatchesCentralDifference(model, g, Mat2::Zero(), trial);
-  }
+  });
 }
 
 TEST(CrbClosedForm, EqualsEigenTraceOfInverseFim) {
@@ -332,60 +342,45 @@ void ExpectHessianMatchesCentralDifferences(const CrbModel& model, const Geometr
 }
 
 TEST(CrbHessian, MatchesCentralDifferencesOfTheGradientOn200Geometries) {
-  const Scenario s;
-  const CrbModel model(s);
-  std::mt19937_64 rng(515151);
-  for (int trial = 0; trial < 200; ++trial) {
-    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+  ForRandomGeometries(515151, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64&, int trial) {
     ExpectHessianMatchesCentralDifferences(model, g, Mat2::Zero(), trial);
-  }
+  });
 }
 
 TEST(CrbHessian, WithPriorInformationMatchesCentralDifferences) {
-  const Scenario s;
-  const CrbModel model(s);
-  std::mt19937_64 rng(616161);
-  for (int trial = 0; trial < 200; ++trial) {
-    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+  ForRandomGeometries(616161, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64& rng, int trial) {
     ExpectHessianMatchesCentralDifferences(model, g, RandomPriorInformation(rng), trial);
-  }
+  });
 }
 
 TEST(Pcrb, GradientWithPriorMatchesCentralDifference) {
-  const Scenario s;
-  const CrbModel model(s);
-  std::mt19937_64 rng(717171);
-  for (int trial = 0; trial < 200; ++trial) {
-    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+  ForRandomGeometries(717171, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64& rng, int trial) {
     const Mat2 a = RandomPriorInformation(rng);
     ASSERT_LT(model.Pcrb(g.u, g.q, a), model.Crb(g.u, g.q));  // a prior adds information
     ExpectGradientMatchesCentralDifference(model, g, a, trial);
-  }
+  });
 }
 
 TEST(Pcrb, EqualsTraceOfInverseOfPriorPlusFim) {
   // Against Eigen's inverse of A + P (det by subtraction; A + P is well
   // conditioned here, cond <= ~1e3): tol_rel = 16 eps cond.
-  const Scenario s;
-  const CrbModel model(s);
-  std::mt19937_64 rng(818181);
-  for (int trial = 0; trial < 200; ++trial) {
-    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+  ForRandomGeometries(818181, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64& rng, int trial) {
     const Mat2 a = RandomPriorInformation(rng);
     const Mat2 j = a + model.Fim(g.u, g.q).Matrix();
     const double cond = j.norm() * j.inverse().norm();
     const double expected = j.inverse().trace();
     EXPECT_NEAR(model.Pcrb(g.u, g.q, a), expected, 16.0 * kEps * cond * expected)
         << "trial " << trial;
-  }
+  });
 }
 
 TEST(Pcrb, ZeroPriorIsBitIdenticalToCrbAndSmallPriorConverges) {
-  const Scenario s;
-  const CrbModel model(s);
-  std::mt19937_64 rng(919191);
-  for (int trial = 0; trial < 200; ++trial) {
-    const Geometry g = RandomGeometry(rng, s.altitude1_m);
+  ForRandomGeometries(919191, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64& rng, int trial) {
     Vec2 j1, j2, k1, k2;
     const double crb = model.Crb(g.u, g.q, &j1, &j2);
     EXPECT_EQ(model.Pcrb(g.u, g.q, Mat2::Zero(), &k1, &k2), crb);
@@ -398,7 +393,7 @@ TEST(Pcrb, ZeroPriorIsBitIdenticalToCrbAndSmallPriorConverges) {
     const double f = model.Pcrb(g.u, g.q, tiny);
     EXPECT_LE(f, crb);
     EXPECT_NEAR(f, crb, 2e-9 * crb) << "trial " << trial;
-  }
+  });
 }
 
 }  // namespace
