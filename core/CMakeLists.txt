@@ -1,4 +1,4 @@
-# bisac::core - the system model (SPEC.md sections 1-6).
+# bisac::core - the system model (docs/model.md, sections 1-6).
 add_library(bisac_core STATIC
   channel.cc
   channel_error.cc
@@ -12,6 +12,12 @@ add_library(bisac_core STATIC
   sca_optimizer.cc
   scenario.cc
   slot_problem.cc
+  # The SCA of Algorithm 1 (issue 11), one unit per step.
+  least_violation_plan.cc
+  sca_slot.cc
+  sca_starts.cc
+  sca_subproblem.cc
+  sca_surrogate.cc
   # Planners (issue 13): the interface, the registry and one file per planner.
   planner.cc
   planner_registry.cc

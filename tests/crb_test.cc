@@ -52,53 +52,73 @@ Geometry RandomGeometry(std::mt19937_64& rng, double altitude) {
   }
 }
 
-TEST(CrbGradient, MatchesCentralDifferenceOn200Geometries) {
-  // Step h = 1e-5 ell. Error of the central difference D(h) of f = CRB:
-  //  * truncation c h^2 + O(h^4), c = f'''/6. Estimated from the same data by
-  //    D(2h) - D(h) = 3 c h^2 + O(h^4): |trunc| ~ |D(2h) - D(h)| / 3; we
-  //    allow twice that (the O(h^4) remainder and the rounding inside the
-  //    estimate itself).
-  //  * rounding: the CRB is computed to relative accuracy delta_f; the only
-  //    cancellation is in cross = r1x r2y - r1y r2x, relative error
-  //    <= eps |r1||r2| / |cross| <= 10 eps (|sin| >= 0.1), doubled in 1/cross^2;
-  //    the ~30 other operations add <= 30 eps: delta_f = 64 eps is generous.
-  //    D(h) then errs by <= delta_f f / h (two evaluations, over 2h).
-  //  tol = 2 |D(2h) - D(h)| / 3 + 2 delta_f f / h.
-  // With h = 1e-5 ell the rounding part is 2 * 64 * 2.2e-16 / 1e-5 = 2.8e-9 of
-  // the natural gradient scale f / ell, and the truncation (f''' ~ K f / ell^3,
-  // K ~ 1e2) ~ 1e-8 f / ell. We also assert tol <= 1e-6 f / ell so the test
-  // cannot become vacuous: a wrong gradient term is O(f / ell).
+// Runs check(model, geometry, rng, trial) on n random geometries of the
+// default scenario drawn from seed (the rng is passed on for further draws).
+template <typename Check>
+void ForRandomGeometries(uint64_t seed, int n, const Check& check) {
   const Scenario s;
   const CrbModel model(s);
-  std::mt19937_64 rng(424242);
-  const double delta_f = 64.0 * kEps;
-  for (int trial = 0; trial < 200; ++trial) {
+  std::mt19937_64 rng(seed);
+  for (int trial = 0; trial < n; ++trial) {
     const Geometry g = RandomGeometry(rng, s.altitude1_m);
-    Vec2 j1, j2;
-    const double f = model.Crb(g.u, g.q, &j1, &j2);
-    ASSERT_TRUE(std::isfinite(f));
-    const double h = 1e-5 * g.ell;
-    for (int m = 0; m < 2; ++m) {
-      for (int k = 0; k < 2; ++k) {
-        auto diff = [&](double step) {
-          UavPair qp = g.q, qm = g.q;
-          Vec2& p = m == 0 ? qp.q1 : qp.q2;
-          Vec2& n = m == 0 ? qm.q1 : qm.q2;
-          p[k] += step;
-          n[k] -= step;
-          return (model.Crb(g.u, qp) - model.Crb(g.u, qm)) / (p[k] - n[k]);
-        };
-        const double d1 = diff(h);
-        const double d2 = diff(2.0 * h);
-        const double tol = 2.0 * std::abs(d2 - d1) / 3.0 + 2.0 * delta_f * f / h;
-        ASSERT_LE(tol, 1e-6 * f / g.ell) << "trial " << trial;
-        const double analytic = m == 0 ? j1[k] : j2[k];
-        EXPECT_NEAR(analytic, d1, tol)
-            << "trial " << trial << " dCRB/dq" << (m + 1) << "[" << k << "], f = " << f
-            << ", ell = " << g.ell;
-      }
+    check(model, g, rng, trial);
+  }
+}
+
+// The analytic gradient of the objective with prior information a (zero:
+// the CRB itself, CrbModel::Pcrb returning CrbModel::Crb bit for bit)
+// against central differences of its value. Error budget (for the CRB; the
+// prior adds three non-negative terms to det and tr A to the trace, no
+// cancellation, so the same budget holds):
+//   Step h = 1e-5 ell. Error of the central difference D(h) of f = CRB:
+//  * truncation c h^2 + O(h^4), c = f'''/6. Estimated from the same data by
+//    D(2h) - D(h) = 3 c h^2 + O(h^4): |trunc| ~ |D(2h) - D(h)| / 3; we
+//    allow twice that (the O(h^4) remainder and the rounding inside the
+//    estimate itself).
+//  * rounding: the CRB is computed to relative accuracy delta_f; the only
+//    cancellation is in cross = r1x r2y - r1y r2x, relative error
+//    <= eps |r1||r2| / |cross| <= 10 eps (|sin| >= 0.1), doubled in 1/cross^2;
+//    the ~30 other operations add <= 30 eps: delta_f = 64 eps is generous.
+//    D(h) then errs by <= delta_f f / h (two evaluations, over 2h).
+//  tol = 2 |D(2h) - D(h)| / 3 + 2 delta_f f / h.
+// With h = 1e-5 ell the rounding part is 2 * 64 * 2.2e-16 / 1e-5 = 2.8e-9 of
+// the natural gradient scale f / ell, and the truncation (f''' ~ K f / ell^3,
+// K ~ 1e2) ~ 1e-8 f / ell. We also assert tol <= 1e-6 f / ell so the test
+// cannot become vacuous: a wrong gradient term is O(f / ell).
+void ExpectGradientMatchesCentralDifference(const CrbModel& model, const Geometry& g,
+                                            const Mat2& a, int trial) {
+  const double delta_f = 64.0 * kEps;
+  Vec2 j1, j2;
+  const double f = model.Pcrb(g.u, g.q, a, &j1, &j2);
+  ASSERT_TRUE(std::isfinite(f));
+  const double h = 1e-5 * g.ell;
+  for (int m = 0; m < 2; ++m) {
+    for (int k = 0; k < 2; ++k) {
+      auto diff = [&](double step) {
+        UavPair qp = g.q, qm = g.q;
+        Vec2& p = m == 0 ? qp.q1 : qp.q2;
+        Vec2& n = m == 0 ? qm.q1 : qm.q2;
+        p[k] += step;
+        n[k] -= step;
+        return (model.Pcrb(g.u, qp, a) - model.Pcrb(g.u, qm, a)) / (p[k] - n[k]);
+      };
+      const double d1 = diff(h);
+      const double d2 = diff(2.0 * h);
+      const double tol = 2.0 * std::abs(d2 - d1) / 3.0 + 2.0 * delta_f * f / h;
+      ASSERT_LE(tol, 1e-6 * f / g.ell) << "trial " << trial;
+      const double analytic = m == 0 ? j1[k] : j2[k];
+      EXPECT_NEAR(analytic, d1, tol)
+          << "trial " << trial << " dCRB/dq" << (m + 1) << "[" << k << "], f = " << f
+          << ", ell = " << g.ell;
     }
   }
+}
+
+TEST(CrbGradient, MatchesCentralDifferenceOn200Geometries) {
+  ForRandomGeometries(424242, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64&, int trial) {
+    ExpectGradientMatchesCentralDifference(model, g, Mat2::Zero(), trial);
+  });
 }
 
 TEST(CrbClosedForm, EqualsEigenTraceOfInverseFim) {
@@ -264,6 +284,116 @@ TEST(CrbSensing, SingleUavInformationPeaksAtHOverSqrt2) {
     const double peak = 4.0 * model.kappa() / (27.0 * std::pow(altitude, 4));
     EXPECT_NEAR(best, peak, 1e-9 * peak) << "UAV " << (m + 1);
   }
+}
+
+
+// A plausible prior information A = (M[n|n-1]_pos)^-1: position standard
+// deviations with variances in [0.5, 20] m^2, correlation in [-0.8, 0.8].
+Mat2 RandomPriorInformation(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> var(0.5, 20.0), corr(-0.8, 0.8);
+  const double vx = var(rng), vy = var(rng), rho = corr(rng);
+  Mat2 m;
+  m << vx, rho * std::sqrt(vx * vy), rho * std::sqrt(vx * vy), vy;
+  return m.inverse();
+}
+
+// Central differences of the analytic gradient of the objective with prior
+// information a give its Hessian column by column.
+//   Error budget, for D(h) = (J(q + h e_k) - J(q - h e_k)) / 2h:
+//  * truncation c h^2 + O(h^4), estimated from the data by |D(2h) - D(h)| / 3;
+//    we allow twice that (as in the gradient test).
+//  * rounding: the gradient is computed to an absolute accuracy of
+//    delta_j f / ell (~60 operations on terms of size f / ell, and the
+//    cancellation of cross, <= 10 eps, enters through C): delta_j = 256 eps is
+//    generous. D(h) then errs by <= delta_j (f / ell) / h.
+//  tol = 2 |D(2h) - D(h)| / 3 + 2 delta_j f / (ell h).
+// With h = 1e-4 ell the rounding part is 2 * 256 * 2.2e-16 / 1e-4 = 1.1e-9
+// f / ell^2; we assert tol <= 1e-5 f / ell^2 so the test stays sharp: a wrong
+// Hessian term is O(f / ell^2).
+void ExpectHessianMatchesCentralDifferences(const CrbModel& model, const Geometry& g,
+                                            const Mat2& a, int trial) {
+  Vec4 j;
+  Mat4 hess;
+  const double f = model.PcrbHessian(g.u, g.q, a, &j, &hess);
+  ASSERT_TRUE(std::isfinite(f));
+  EXPECT_EQ(hess, hess.transpose());
+  const double delta_j = 256.0 * kEps;
+  const double h = 1e-4 * g.ell;
+  for (int k = 0; k < 4; ++k) {
+    auto diff = [&](double step) {
+      UavPair qp = g.q, qm = g.q;
+      (k < 2 ? qp.q1 : qp.q2)[k % 2] += step;
+      (k < 2 ? qm.q1 : qm.q2)[k % 2] -= step;
+      const double width = (k < 2 ? qp.q1 : qp.q2)[k % 2] - (k < 2 ? qm.q1 : qm.q2)[k % 2];
+      Vec4 jp, jm;
+      model.PcrbHessian(g.u, qp, a, &jp, nullptr);
+      model.PcrbHessian(g.u, qm, a, &jm, nullptr);
+      return Vec4((jp - jm) / width);
+    };
+    const Vec4 d1 = diff(h);
+    const Vec4 d2 = diff(2.0 * h);
+    for (int i = 0; i < 4; ++i) {
+      const double tol = 2.0 * std::abs(d2[i] - d1[i]) / 3.0 + 2.0 * delta_j * f / (g.ell * h);
+      ASSERT_LE(tol, 1e-5 * f / (g.ell * g.ell)) << "trial " << trial;
+      EXPECT_NEAR(hess(i, k), d1[i], tol) << "trial " << trial << " H(" << i << ", " << k
+                                          << "), f = " << f << ", ell = " << g.ell;
+    }
+  }
+}
+
+TEST(CrbHessian, MatchesCentralDifferencesOfTheGradientOn200Geometries) {
+  ForRandomGeometries(515151, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64&, int trial) {
+    ExpectHessianMatchesCentralDifferences(model, g, Mat2::Zero(), trial);
+  });
+}
+
+TEST(CrbHessian, WithPriorInformationMatchesCentralDifferences) {
+  ForRandomGeometries(616161, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64& rng, int trial) {
+    ExpectHessianMatchesCentralDifferences(model, g, RandomPriorInformation(rng), trial);
+  });
+}
+
+TEST(Pcrb, GradientWithPriorMatchesCentralDifference) {
+  ForRandomGeometries(717171, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64& rng, int trial) {
+    const Mat2 a = RandomPriorInformation(rng);
+    ASSERT_LT(model.Pcrb(g.u, g.q, a), model.Crb(g.u, g.q));  // a prior adds information
+    ExpectGradientMatchesCentralDifference(model, g, a, trial);
+  });
+}
+
+TEST(Pcrb, EqualsTraceOfInverseOfPriorPlusFim) {
+  // Against Eigen's inverse of A + P (det by subtraction; A + P is well
+  // conditioned here, cond <= ~1e3): tol_rel = 16 eps cond.
+  ForRandomGeometries(818181, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64& rng, int trial) {
+    const Mat2 a = RandomPriorInformation(rng);
+    const Mat2 j = a + model.Fim(g.u, g.q).Matrix();
+    const double cond = j.norm() * j.inverse().norm();
+    const double expected = j.inverse().trace();
+    EXPECT_NEAR(model.Pcrb(g.u, g.q, a), expected, 16.0 * kEps * cond * expected)
+        << "trial " << trial;
+  });
+}
+
+TEST(Pcrb, ZeroPriorIsBitIdenticalToCrbAndSmallPriorConverges) {
+  ForRandomGeometries(919191, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64& rng, int trial) {
+    Vec2 j1, j2, k1, k2;
+    const double crb = model.Crb(g.u, g.q, &j1, &j2);
+    EXPECT_EQ(model.Pcrb(g.u, g.q, Mat2::Zero(), &k1, &k2), crb);
+    EXPECT_EQ(j1, k1);
+    EXPECT_EQ(j2, k2);
+    // A -> 0: f(A) = crb - tr(C A C) + O(|A|^2), so |f - crb| <= |A| crb^2
+    // (1 + O(|A| crb)); with |A| = 1e-9 crb^-1 the limit is reached to ~1e-9.
+    const Mat2 a = RandomPriorInformation(rng);
+    const Mat2 tiny = a * (1e-9 / (a.norm() * crb));
+    const double f = model.Pcrb(g.u, g.q, tiny);
+    EXPECT_LE(f, crb);
+    EXPECT_NEAR(f, crb, 2e-9 * crb) << "trial " << trial;
+  });
 }
 
 }  // namespace
