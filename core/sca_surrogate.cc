@@ -1,5 +1,6 @@
 #include "core/sca_surrogate.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace bisac {
@@ -79,7 +80,11 @@ Mat4 PositivePart(const Mat4& h, int n) {
   Vec4 lambda;
   Mat4 v;
   SymmetricEigen(h, n, &lambda, &v);
-  if (lambda.head(n).minCoeff() >= 0.0) {  // already PSD: h itself
+  // Smallest eigenvalue by a plain loop: GCC 12 warns (-Warray-bounds, a false
+  // positive) on Eigen's vectorized minCoeff over a dynamic head of a Vec4.
+  double lambda_min = lambda[0];
+  for (int k = 1; k < n; ++k) lambda_min = std::min(lambda_min, lambda[k]);
+  if (lambda_min >= 0.0) {  // already PSD: h itself
     out.topLeftCorner(n, n) = h.topLeftCorner(n, n);
     return out;
   }

@@ -161,7 +161,7 @@ double DbmToWatt(double dbm) { return std::pow(10.0, (dbm - 30.0) / 10.0); }
 double DbToLinear(double db) { return std::pow(10.0, db / 10.0); }
 
 bool Scenario::IsValid(std::string* why) const {
-  // The ranges are listed in core/scenario.h (ScenarioLimits) and the README.
+  // The ranges are listed in core/scenario.h (ScenarioLimits) and docs/reliability.md.
   using L = ScenarioLimits;
   Checker c(why);
   c.Within("slot_s", slot_s, L::kMinSlot_s, L::kMaxSlot_s, "s");

@@ -1,4 +1,4 @@
-// Scenario: every parameter of the model contract (SPEC.md section 1, the
+// Scenario: every parameter of the model contract (docs/model.md section 1, the
 // "paper" scenario) with its default, unit and source, plus the switches the
 // contract names. A plain value type: copy it, change a field, call IsValid.
 #ifndef BISAC_CORE_SCENARIO_H_

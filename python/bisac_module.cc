@@ -42,7 +42,8 @@ Scenario WithOverrides(const py::object& overrides) {
 py::object Eval(const std::string& u, const std::string& q1, const std::string& q2,
                 const std::string& eps, const std::string& gamma_text, const std::string& pt_text,
                 const std::string& scenario_path, const py::object& overrides) {
-  const EvalArgs a{u, q1, q2, eps, scenario_path, gamma_text, pt_text};
+  // No --objective or --mpp: the module's eval reports the CRB objective.
+  const EvalArgs a{u, q1, q2, eps, scenario_path, gamma_text, pt_text, {}, {}};
   Scenario s = WithOverrides(overrides);
   EvalInput in;
   std::string why;

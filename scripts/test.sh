@@ -11,8 +11,7 @@ ctest --test-dir build --output-on-failure -j"$(nproc)"
 # parsing, shard encoding/decoding and merge (truncated and foreign files), the bisac binary's bad
 # input, interrupts and full disks, and the fuzz corpus replay. The slow statistical suites
 # (optimizer, runner, calibration, consistency, robustness) run only in the normal build above;
-# `cmake --preset asan && cmake --build build-asan && ctest --preset asan` runs them all (README,
-# Reliability). BISAC_ASAN_TESTS=0 skips this part.
+# `cmake --preset asan && cmake --build build-asan && ctest --preset asan` runs them all (docs/reliability.md). BISAC_ASAN_TESTS=0 skips this part.
 if [ "${BISAC_ASAN_TESTS:-1}" != "0" ]; then
   ASAN_TARGETS=(bisac channel_test channel_error_test measurement_test crb_test robust_snr_test
     random_test scenario_test eval_command_test statistics_test campaign_test shard_test

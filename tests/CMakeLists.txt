@@ -81,11 +81,8 @@ if(BISAC_TEST_PYTHON3)
   set(BISAC_DOCS_PAGES README.md docs/README.md docs/model.md docs/campaigns.md
       docs/reliability.md docs/clusters.md docs/cli.md docs/optimizer.md docs/performance.md
       docs/extending.md docs/python.md docs/cmake.md docs/checkpoints.md)
-  # Pages other changes add: a link to one of them is not an error while it does not exist.
-  set(BISAC_DOCS_PENDING docs/optimizer.md docs/performance.md docs/extending.md docs/python.md
-      docs/cmake.md docs/checkpoints.md results/README.md)
   set(BISAC_DOCS_TEST ${BISAC_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands_test.py
-      --source ${PROJECT_SOURCE_DIR} --bisac $<TARGET_FILE:bisac> --pending ${BISAC_DOCS_PENDING})
+      --source ${PROJECT_SOURCE_DIR} --bisac $<TARGET_FILE:bisac>)
   foreach(page IN LISTS BISAC_DOCS_PAGES)
     string(REGEX REPLACE "[/.]" "_" name "${page}")
     add_test(NAME docs_commands.${name} COMMAND ${BISAC_DOCS_TEST} --page ${page})

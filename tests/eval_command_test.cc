@@ -33,7 +33,7 @@ TEST(EvalEvaluate, MatchesTheCoreModelsAtTheDefaultGeometry) {
   // worked out in crb_test, measurement_test and channel_test; here the JSON
   // must carry exactly the core models' numbers.
   const Scenario s;
-  EvalInput in{Vec2(100, 100), Vec2(140, 100), Vec2(120, 200), 3e-7};
+  EvalInput in{Vec2(100, 100), Vec2(140, 100), Vec2(120, 200), 3e-7, std::nullopt};
   const nlohmann::json j = Evaluate(s, in);
   const CrbModel crb(s);
   const ChannelModel ch(s);
@@ -69,7 +69,7 @@ TEST(EvalEvaluate, MatchesTheCoreModelsAtTheDefaultGeometry) {
 TEST(EvalEvaluate, UnboundedCrbPrintsNullWithFlag) {
   Scenario s;
   s.snr_threshold_db.reset();
-  const nlohmann::json j = Evaluate(s, EvalInput{Vec2(100, 100), Vec2(100, 100), Vec2(120, 200), 0.0});
+  const nlohmann::json j = Evaluate(s, EvalInput{Vec2(100, 100), Vec2(100, 100), Vec2(120, 200), 0.0, std::nullopt});
   EXPECT_TRUE(j["crb_m2"].is_null());
   EXPECT_TRUE(j["crb_unbounded"].get<bool>());
   EXPECT_EQ(j["gamma_c_db"], "off");
