@@ -14,6 +14,7 @@ add_library(bisac_core STATIC
   slot_problem.cc
   # The SCA of Algorithm 1 (issue 11), one unit per step.
   least_violation_plan.cc
+  infeasible_policy.cc
   sca_slot.cc
   sca_starts.cc
   sca_subproblem.cc

@@ -135,6 +135,7 @@ SlotPlan LeastViolationPlan(const SlotEvaluator& ev) {
   plan.free[0] = false;
   plan.fixed.q1 = hold;
   plan.enforce_snr = false;
+  plan.snr_held = true;
   plan.has_constructive = true;
   plan.constructive.q1 = hold;
   plan.constructive.q2 = free2 ? q2_for(hold) : p2;

@@ -2,7 +2,9 @@
 // the letter's eq. 28-36 and Algorithm 1), read top-down:
 //
 //   Solve                      the slot: plan, runs, result and summary
-//     LeastViolationPlan       infeasible slots (least_violation_plan.h)
+//     LeastViolationPlan       infeasible slots (least_violation_plan.h),
+//     RelaxedSnrProblem          and what the policy enforces there
+//                                (infeasible_policy.h)
 //     ScaRun::Run              Algorithm 1 from one start:
 //       ScaRun::Step             one iteration k:
 //         ScaSlot::Linearize       constraints at q^k (eq. 23c, 35; SPEC 4)
@@ -30,6 +32,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -275,6 +278,9 @@ ScaOptions ScaOptions::FromScenario(const Scenario& s) {
   o.surrogate = s.sca_surrogate;
   o.max_iterations = s.sca_max_iterations;
   o.rel_tolerance = s.sca_rel_tolerance;
+  o.infeasible.policy = s.infeasible_policy;
+  o.infeasible.margin_db = s.infeasible_margin_db;
+  o.infeasible.slack_m = s.infeasible_slack_m;
   return o;
 }
 
@@ -317,6 +323,14 @@ bool ScaOptions::IsValid(std::string* why) const {
   if (!std::isfinite(initial_tau_fraction) || !(initial_tau_fraction > 0.0)) {
     return fail("initial_tau_fraction = " + num(initial_tau_fraction) +
                 ": must be a finite number > 0");
+  }
+  if (!std::isfinite(infeasible.margin_db) || !(infeasible.margin_db >= 0.0)) {
+    return fail("infeasible.margin_db = " + num(infeasible.margin_db) +
+                ": must be a finite number >= 0 [dB]");
+  }
+  if (!std::isfinite(infeasible.slack_m) || !(infeasible.slack_m >= 0.0)) {
+    return fail("infeasible.slack_m = " + num(infeasible.slack_m) +
+                ": must be a finite number >= 0 [m]");
   }
   return true;
 }
@@ -438,7 +452,15 @@ UavPair ScaOptimizer::SolveImpl(const SlotProblem& problem, ScaSummary* sum) con
     return SafePrevious(problem);
   }
   const SlotEvaluator ev(scenario_, problem);
-  const ScaSlot slot(ev, LeastViolationPlan(ev));
+  // The SCA enforces the policy's constraints; the result is judged (and
+  // flagged) against the original ones in Finish.
+  SlotPlan plan = LeastViolationPlan(ev);
+  std::optional<SlotEvaluator> relaxed;
+  if (auto p = RelaxedSnrProblem(scenario_, ev, plan, options_.infeasible)) {
+    relaxed.emplace(scenario_, *p);
+    plan = LeastViolationPlan(*relaxed);
+  }
+  const ScaSlot slot(relaxed ? *relaxed : ev, plan);
   const UavPair start = StartOf(slot.plan(), problem);
   UavPair result = start;
   bool converged = true;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/geometry.h"
+#include "core/infeasible_policy.h"
 #include "core/measurement.h"
 #include "core/scenario.h"
 #include "core/sca_subproblem.h"
@@ -38,6 +39,9 @@ struct ScaOptions {
   // Hessian curvature: the first tau as a fraction of |grad F| (scaled,
   // normalized units; 1 would be the first-order scheme's unit step).
   double initial_tau_fraction = 1e-2;
+  // What is optimized where the robust SNR constraint cannot be met
+  // (infeasible_policy.h; SPEC section 5, "Infeasibility policy").
+  InfeasiblePolicyOptions infeasible;
 
   // From the scenario's sca_* fields.
   static ScaOptions FromScenario(const Scenario& s);

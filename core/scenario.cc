@@ -130,6 +130,15 @@ std::string_view ToString(Tracker v) {
 std::string_view ToString(Objective v) {
   return v == Objective::kCrb ? "crb" : "pcrb";
 }
+std::string_view ToString(InfeasiblePolicy v) {
+  switch (v) {
+    case InfeasiblePolicy::kLeastViolation: return "least_violation";
+    case InfeasiblePolicy::kRelaxedThreshold: return "relaxed_threshold";
+    case InfeasiblePolicy::kNominal: return "nominal";
+    case InfeasiblePolicy::kDistanceSlack: return "distance_slack";
+  }
+  return "unknown";
+}
 
 bool FromString(std::string_view s, LosAngle* v) {
   if (s == "elevation") { *v = LosAngle::kElevation; return true; }
@@ -154,6 +163,13 @@ bool FromString(std::string_view s, Tracker* v) {
 bool FromString(std::string_view s, Objective* v) {
   if (s == "crb") { *v = Objective::kCrb; return true; }
   if (s == "pcrb") { *v = Objective::kPcrb; return true; }
+  return false;
+}
+bool FromString(std::string_view s, InfeasiblePolicy* v) {
+  for (InfeasiblePolicy p : {InfeasiblePolicy::kLeastViolation, InfeasiblePolicy::kRelaxedThreshold,
+                             InfeasiblePolicy::kNominal, InfeasiblePolicy::kDistanceSlack}) {
+    if (s == ToString(p)) { *v = p; return true; }
+  }
   return false;
 }
 
@@ -208,6 +224,8 @@ bool Scenario::IsValid(std::string* why) const {
   c.Within("psi", psi, 0.0, L::kMaxPsi, "");
   c.IntWithin("sca_max_iterations", sca_max_iterations, 1, L::kMaxIterations);
   c.OpenUnit("sca_rel_tolerance", sca_rel_tolerance);  // eta in (0, 1), as ScaOptions
+  c.Within("infeasible_margin_db", infeasible_margin_db, 0.0, 300.0, "dB");
+  c.Within("infeasible_slack_m", infeasible_slack_m, 0.0, L::kMaxSeparation_m, "m");
   if (c.ok() && (uav1_start_m - uav2_start_m).norm() < min_separation_m) {
     c.Fail("uav1_start_m", Cat({"(", Fmt(uav1_start_m.x()), ", ", Fmt(uav1_start_m.y()), ")"}),
            Cat({"must be at least min_separation_m = ", Fmt(min_separation_m), " m from uav2_start_m"}));

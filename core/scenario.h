@@ -42,17 +42,28 @@ enum class Objective {
   kPcrb,  // trace((A + P)^-1), A = (M[n|n-1]_pos)^-1 (prior-aware, beyond the letter).
 };
 
+// SPEC section 5, "Infeasibility policy": what a slot optimizes when the
+// robust SNR constraint cannot be met (core/infeasible_policy.h).
+enum class InfeasiblePolicy {
+  kLeastViolation,    // UAV-1 held at the point of least SNR violation.
+  kRelaxedThreshold,  // gamma_c -> best reachable worst-case SNR - margin.
+  kNominal,           // eps = 0 constraint, else relaxed_threshold.
+  kDistanceSlack,     // the disc |q1 - u_hat| <= r_least_violation + slack.
+};
+
 std::string_view ToString(LosAngle v);
 std::string_view ToString(ChannelErrorBound v);
 std::string_view ToString(ScaSurrogate v);
 std::string_view ToString(Tracker v);
 std::string_view ToString(Objective v);
+std::string_view ToString(InfeasiblePolicy v);
 // Parse the names printed by ToString; false on an unknown name.
 bool FromString(std::string_view s, LosAngle* v);
 bool FromString(std::string_view s, ChannelErrorBound* v);
 bool FromString(std::string_view s, ScaSurrogate* v);
 bool FromString(std::string_view s, Tracker* v);
 bool FromString(std::string_view s, Objective* v);
+bool FromString(std::string_view s, InfeasiblePolicy* v);
 
 // The allowed range of every bounded Scenario field (issue 6; chosen). Wide
 // enough for any physical study -- many decades around the letter's values --
@@ -152,6 +163,15 @@ struct Scenario {
   // The planners' objective, SPEC section 5 "Objective" (core/planner.h);
   // crb: the letter's eq. 24.
   Objective objective = Objective::kCrb;
+  // SPEC section 5, "Infeasibility policy" (core/infeasible_policy.h);
+  // least_violation: today's behaviour. Chosen (issue 12).
+  InfeasiblePolicy infeasible_policy = InfeasiblePolicy::kLeastViolation;
+  // relaxed_threshold (and nominal's fallback): the margin below the best
+  // reachable worst-case SNR [dB], in [0, 300].
+  double infeasible_margin_db = 1.0;
+  // distance_slack: how far beyond the least-violation distance UAV-1 may
+  // go [m], in [0, d_max = 1e6].
+  double infeasible_slack_m = 10.0;
 
   // Returns true when the scenario can be simulated: every field within its
   // ScenarioLimits range. Otherwise, when why is not null, sets it to one line

@@ -18,6 +18,9 @@ struct SlotPlan {
   bool enforce_snr = false;
   bool has_constructive = false;
   UavPair constructive;          // a point meeting every enforced constraint [m]
+  // The robust SNR constraint cannot be met: UAV-1 is held at the point of
+  // least SNR violation, fixed.q1 (what infeasible_policy.h may relax).
+  bool snr_held = false;
 
   int NumFree() const { return (free[0] ? 1 : 0) + (free[1] ? 1 : 0); }
 };

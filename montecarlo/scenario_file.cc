@@ -93,6 +93,10 @@ const std::vector<Field>& Fields() {
       BISAC_REAL(sca_rel_tolerance, "a number in (0, 1)"),
       BISAC_CHOICE(sca_surrogate, "\"proximal\" or \"letter\""),
       BISAC_CHOICE(objective, "\"crb\" or \"pcrb\""),
+      BISAC_CHOICE(infeasible_policy,
+                   "\"least_violation\", \"relaxed_threshold\", \"nominal\" or \"distance_slack\""),
+      BISAC_REAL(infeasible_margin_db, "a number in [0, 300] [dB]"),
+      BISAC_REAL(infeasible_slack_m, "a number in [0, 1e6] [m]"),
   };
   return fields;
 }

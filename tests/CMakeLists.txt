@@ -129,3 +129,5 @@ bisac_add_test(checkpoint_test)
 add_dependencies(checkpoint_test bisac)  # runs the binary
 bisac_add_test(resume_test)
 add_dependencies(resume_test bisac)  # runs the binary
+# Infeasibility policies (issue 12).
+bisac_add_test(infeasible_policy_test)

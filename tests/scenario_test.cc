@@ -93,6 +93,10 @@ TEST(ScenarioValid, RejectsEachBadInputNamingTheField) {
       {"psi", [](Scenario* s) { s->psi = -3e-7; }},
       {"sca_max_iterations", [](Scenario* s) { s->sca_max_iterations = 0; }},
       {"sca_rel_tolerance", [](Scenario* s) { s->sca_rel_tolerance = 0.0; }},
+      {"infeasible_margin_db", [](Scenario* s) { s->infeasible_margin_db = -1.0; }},
+      {"infeasible_margin_db", [](Scenario* s) { s->infeasible_margin_db = kNan; }},
+      {"infeasible_slack_m", [](Scenario* s) { s->infeasible_slack_m = -0.5; }},
+      {"infeasible_slack_m", [](Scenario* s) { s->infeasible_slack_m = kInf; }},
       // UAVs starting closer than d_min (uav1 (140,100), uav2 (120,130): 36 m).
       {"uav1_start_m", [](Scenario* s) { s->uav2_start_m = Vec2(120.0, 130.0); }},
   };
@@ -158,6 +162,8 @@ TEST(ScenarioValid, EveryBoundedFieldAcceptsItsEndpointsAndRejectsBeyond) {
       {"psi", &Scenario::psi, 0.0, L::kMaxPsi},
       {"tx_power_dbm", &Scenario::tx_power_dbm, -300.0, 300.0},
       {"beta0_db", &Scenario::beta0_db, -300.0, 300.0},
+      {"infeasible_margin_db", &Scenario::infeasible_margin_db, 0.0, 300.0},
+      {"infeasible_slack_m", &Scenario::infeasible_slack_m, 0.0, L::kMaxSeparation_m},
   };
   Scenario base;
   base.uav2_start_m = Vec2(2e6, 100.0);  // farther than the largest d_min
