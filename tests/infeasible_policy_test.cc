@@ -60,21 +60,26 @@ void ExpectFlaggedAndSafe(const SlotProblem& p, const UavPair& q, const ScaSumma
   EXPECT_NEAR(sum.max_violation_m, (q.q1 - p.u_hat).norm(), 1e-9);
 }
 
+// Solves ZenithMisses(s) with the policy and checks ExpectFlaggedAndSafe.
+UavPair SolveFlagged(const Scenario& s, InfeasiblePolicy policy, SlotProblem* p) {
+  *p = ZenithMisses(s);
+  ScaSummary sum;
+  const UavPair q = SolveWith(s, policy, *p, &sum);
+  ExpectFlaggedAndSafe(*p, q, sum);
+  return q;
+}
+
 TEST(InfeasiblePolicy, LeastViolationHoldsUavOneOverTarget) {
   const Scenario s;
-  const SlotProblem p = ZenithMisses(s);
-  ScaSummary sum;
-  const UavPair q = SolveWith(s, InfeasiblePolicy::kLeastViolation, p, &sum);
-  ExpectFlaggedAndSafe(p, q, sum);
+  SlotProblem p;
+  const UavPair q = SolveFlagged(s, InfeasiblePolicy::kLeastViolation, &p);
   EXPECT_NEAR((q.q1 - p.u_hat).norm(), 0.0, 1e-9);
 }
 
 TEST(InfeasiblePolicy, RelaxedThresholdKeepsWorstCaseWithinMargin) {
   const Scenario s;  // infeasible_margin_db = 1
-  const SlotProblem p = ZenithMisses(s);
-  ScaSummary sum;
-  const UavPair q = SolveWith(s, InfeasiblePolicy::kRelaxedThreshold, p, &sum);
-  ExpectFlaggedAndSafe(p, q, sum);
+  SlotProblem p;
+  const UavPair q = SolveFlagged(s, InfeasiblePolicy::kRelaxedThreshold, &p);
   const double r = (q.q1 - p.u_hat).norm();
   // The best worst-case amplitude is at the zenith; the result keeps it
   // within 1 dB (rounding: the relaxed disc is met to 1e-9 relative).
@@ -88,10 +93,8 @@ TEST(InfeasiblePolicy, RelaxedThresholdKeepsWorstCaseWithinMargin) {
 TEST(InfeasiblePolicy, DistanceSlackStaysWithinSlackOfLeastViolation) {
   Scenario s;
   s.infeasible_slack_m = 6.0;
-  const SlotProblem p = ZenithMisses(s);
-  ScaSummary sum;
-  const UavPair q = SolveWith(s, InfeasiblePolicy::kDistanceSlack, p, &sum);
-  ExpectFlaggedAndSafe(p, q, sum);
+  SlotProblem p;
+  const UavPair q = SolveFlagged(s, InfeasiblePolicy::kDistanceSlack, &p);
   const double r = (q.q1 - p.u_hat).norm();
   EXPECT_LE(r, 6.0 * (1 + 1e-6));
   // The CRB falls with r over [0, H/sqrt 2] for this geometry, so the SCA
@@ -101,10 +104,8 @@ TEST(InfeasiblePolicy, DistanceSlackStaysWithinSlackOfLeastViolation) {
 
 TEST(InfeasiblePolicy, NominalMeetsTheNonRobustConstraint) {
   const Scenario s;
-  const SlotProblem p = ZenithMisses(s);
-  ScaSummary sum;
-  const UavPair q = SolveWith(s, InfeasiblePolicy::kNominal, p, &sum);
-  ExpectFlaggedAndSafe(p, q, sum);
+  SlotProblem p;
+  const UavPair q = SolveFlagged(s, InfeasiblePolicy::kNominal, &p);
   const ChannelModel ch(s);
   const double sqrt_t = std::sqrt(DbToLinear(40.0) * ch.comm_noise_w() / ch.tx_power_w());
   EXPECT_GE(NormAt(s, (q.q1 - p.u_hat).norm()), sqrt_t * (1 - 1e-9));
