@@ -306,7 +306,7 @@ TEST(RobustnessTest, NoNanNoUndocumentedInfinityNoCrash) {
         fail("robust disc r_max " + std::to_string(disc.r_max_m));
       }
     }
-    EvalInput in{c.u, c.q1, c.q2, c.eps};
+    EvalInput in{c.u, c.q1, c.q2, c.eps, std::nullopt};
     const nlohmann::json j = Evaluate(s, in);
     std::string where;
     if (!AllFinite(j, &where)) fail("eval JSON has a non-finite number at " + where + ": " + j.dump());
