@@ -380,12 +380,10 @@ int main(int argc, char** argv) {
     }
     if (!bisac::RemoveCheckpoint(checkpoint_path, &why)) std::cerr << "bisac run: warning: " << why << "\n";
     if (!run_quiet) {
-      const bool calibrated = summary.calibration || !summary.calibration_json.is_null();
-      std::cerr << fmt::format("bisac run: {}: {} point(s) x {} scheme(s) x {} trials, psi {:.6g}{}, "
+      std::cerr << fmt::format("bisac run: {}: {} point(s) x {} scheme(s) x {} trials, {}, "
                                "{:.1f} s; wrote {}/summary.csv, timing.csv, trajectories.csv, meta.json\n",
                                campaign.name, summary.points.size(), campaign.schemes.size(),
-                               campaign.trials, summary.psi, calibrated ? " (calibrated)" : "",
-                               summary.wall_s, dir);
+                               campaign.trials, bisac::PsiText(summary), summary.wall_s, dir);
     }
     return 0;
   }

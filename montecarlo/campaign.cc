@@ -176,17 +176,20 @@ class Parser {
         return Fail(e->line, fmt::format("psi: given twice, here and in [scenario] (line {})",
                                          scenario_psi_line));
       }
-      if (e->node->is_string() && *e->node->value<std::string>() == "calibrate") {
-        c_->calibrate_psi = true;
+      const std::optional<std::string> text = e->node->value<std::string>();
+      if (e->node->is_string() && (*text == "calibrate" || *text == "calibrate_once")) {
+        c_->psi_mode = *text == "calibrate" ? PsiMode::kCalibratePerPoint : PsiMode::kCalibrateOnce;
         if (c_->scenario.channel_error_bound != ChannelErrorBound::kPsi) {
-          return Fail(e->line, "psi = \"calibrate\": needs scenario.channel_error_bound = "
-                               "\"psi\" (per_slot does not use psi)");
+          return Fail(e->line, fmt::format("psi = \"{}\": needs scenario.channel_error_bound = "
+                                           "\"psi\" (per_slot does not use psi)", *text));
         }
       } else if (e->node->is_number() && std::isfinite(*e->node->value<double>()) &&
                  *e->node->value<double>() >= 0.0) {
         c_->scenario.psi = *e->node->value<double>();
       } else {
-        return Fail(e->line, fmt::format("psi = {}: must be a number >= 0 or \"calibrate\"",
+        return Fail(e->line, fmt::format("psi = {}: must be a number >= 0, \"calibrate\" (at "
+                                         "every sweep point) or \"calibrate_once\" (on the base "
+                                         "scenario)",
                                          NodeText(*e->node)));
       }
     }
@@ -268,8 +271,9 @@ class Parser {
       if (info->kind == FieldKind::kVec2) {
         return Fail(f.line, fmt::format("sweep.{}: an [x, y] field cannot be swept", f.key));
       }
-      if (f.key == "psi" && c_->calibrate_psi) {
-        return Fail(f.line, "sweep.psi: cannot sweep psi with psi = \"calibrate\"");
+      if (f.key == "psi" && c_->CalibratesPsi()) {
+        return Fail(f.line, fmt::format("sweep.psi: cannot sweep psi with psi = \"{}\"",
+                                        PsiModeName(c_->psi_mode)));
       }
       const toml::array* a = f.node->as_array();
       if (a == nullptr) {
@@ -318,6 +322,15 @@ class Parser {
 };
 
 }  // namespace
+
+const char* PsiModeName(PsiMode mode) {
+  switch (mode) {
+    case PsiMode::kCalibratePerPoint: return "calibrate";
+    case PsiMode::kCalibrateOnce: return "calibrate_once";
+    case PsiMode::kGiven: break;
+  }
+  return "given";
+}
 
 std::string SweepValue::Text() const {
   if (const double* d = std::get_if<double>(&value)) return fmt::format("{}", *d);
@@ -394,7 +407,7 @@ bool Campaign::IsValid(std::string* why) const {
   if (trials < 1 || trials > static_cast<std::uint64_t>(kMaxTrials)) {
     return fail(fmt::format("trials = {}: must be an integer in [1, {}]", trials, kMaxTrials));
   }
-  if (calibrate_psi && calibration_trials < 1) {
+  if (CalibratesPsi() && calibration_trials < 1) {
     return fail("calibration_trials = 0: must be an integer >= 1");
   }
   if (schemes.empty()) return fail("schemes: must name at least one scheme");
@@ -407,13 +420,16 @@ bool Campaign::IsValid(std::string* why) const {
   }
   std::string inner;
   if (!scenario.IsValid(&inner)) return fail("scenario." + inner);
-  if (calibrate_psi && scenario.channel_error_bound != ChannelErrorBound::kPsi) {
-    return fail("psi = \"calibrate\": needs scenario.channel_error_bound = \"psi\"");
+  if (CalibratesPsi() && scenario.channel_error_bound != ChannelErrorBound::kPsi) {
+    return fail(fmt::format("psi = \"{}\": needs scenario.channel_error_bound = \"psi\"",
+                            PsiModeName(psi_mode)));
   }
   std::set<std::string> keys;
   for (const SweepAxis& a : sweeps) {
     if (!keys.insert(a.key).second) return fail("sweep." + a.key + ": swept twice");
-    if (calibrate_psi && a.key == "psi") return fail("sweep.psi: cannot sweep psi with psi = \"calibrate\"");
+    if (CalibratesPsi() && a.key == "psi") {
+      return fail(fmt::format("sweep.psi: cannot sweep psi with psi = \"{}\"", PsiModeName(psi_mode)));
+    }
     std::set<std::string> seen;
     for (const SweepValue& v : a.values) {
       if (!seen.insert(v.Text()).second) {
@@ -431,8 +447,8 @@ nlohmann::json Campaign::ToJson() const {
   j["source"] = source;
   j["trials"] = trials;
   j["seed"] = seed;
-  if (calibrate_psi) {
-    j["psi"] = "calibrate";
+  if (CalibratesPsi()) {
+    j["psi"] = PsiModeName(psi_mode);
     j["calibration_trials"] = calibration_trials;
     j["calibration_seed"] = CalibrationSeed();
   } else {

@@ -3,9 +3,9 @@
 //   name = "paper"                 # optional; default: the file stem
 //   trials = 1000                  # integer >= 1 (default 100)
 //   seed = 1                       # integer >= 0 (default 1)
-//   psi = "calibrate"              # a number >= 0, or "calibrate"
-//                                  # (default: the scenario's psi)
-//   calibration_trials = 300       # integer >= 1, with psi = "calibrate" (default 200)
+//   psi = "calibrate"              # a number >= 0, "calibrate" or "calibrate_once"
+//                                  # (default: the scenario's psi); see PsiMode
+//   calibration_trials = 300       # integer >= 1, when calibrating (default 200)
 //   calibration_seed = 2           # integer >= 0 (default: seed + 1, so the
 //                                  # campaign is scored out of sample)
 //   schemes = ["static", "semi_dynamic_f1", "semi_dynamic_f2",
@@ -41,6 +41,18 @@
 
 namespace bisac {
 
+// Where a campaign's psi comes from (SPEC section 3, "psi belongs to an
+// operating point").
+enum class PsiMode {
+  kGiven,              // psi = <number>, or the scenario's psi: no calibration
+  kCalibratePerPoint,  // psi = "calibrate": the fixed point at every sweep point,
+                       // on that point's scenario
+  kCalibrateOnce,      // psi = "calibrate_once": the fixed point once, on the base
+                       // scenario ([scenario] without the sweep); every point takes it
+};
+// "calibrate", "calibrate_once" ("given" for kGiven, which files write as a number).
+const char* PsiModeName(PsiMode mode);
+
 // One value of a sweep axis: a number, or a name ("off", "iekf").
 struct SweepValue {
   std::variant<double, std::string> value;
@@ -68,15 +80,21 @@ struct Campaign {
   std::vector<SweepAxis> sweeps;       // in file order
   std::uint64_t trials = 100;
   std::uint64_t seed = 1;
-  bool calibrate_psi = false;          // psi = "calibrate"
+  PsiMode psi_mode = PsiMode::kGiven;
   std::uint64_t calibration_trials = 200;
   std::optional<std::uint64_t> calibration_seed;  // default seed + 1
   std::string output_dir;
   bool per_trial = false;
 
+  // Every calibration of the campaign (each point's with "calibrate") runs
+  // the trials 0..calibration_trials-1 of this seed: common random numbers,
+  // so a point's psi depends on its scenario alone, not on its index or on
+  // the other points (a point equal to the base scenario gets the
+  // "calibrate_once" psi to the bit).
   std::uint64_t CalibrationSeed() const {
     return calibration_seed ? *calibration_seed : seed + 1;
   }
+  bool CalibratesPsi() const { return psi_mode != PsiMode::kGiven; }
 
   // Every point of the sweep, the cartesian product of the axes, the first
   // axis varying slowest. One point (no values) without sweeps. Sets *why

@@ -13,6 +13,7 @@
 
 #include "montecarlo/atomic_file.h"
 #include "montecarlo/build_info.h"
+#include "montecarlo/summary_writer.h"
 #include "montecarlo/trial_blocks.h"
 
 namespace bisac {
@@ -63,21 +64,16 @@ void CampaignDifferences(nlohmann::json was, nlohmann::json is, std::vector<std:
 }
 
 // The prepared campaign of a resumed run: `campaign` with the checkpoint's
-// psi and calibration (never recalibrated); its hash must be the header's.
+// psi and calibrations (never recalibrated); its hash must be the header's.
 bool PrepareResumed(const Campaign& campaign, const ShardHeader& h, const RunOptions& options,
                     PreparedCampaign* prepared, std::string* why) {
-  Campaign c = campaign;
-  if (c.calibrate_psi) {
-    c.calibrate_psi = false;  // psi as stored
-    c.scenario.psi = h.psi;
-  }
+  StoredPsi stored;
+  if (!StoredPsiOf(h, &stored, why)) return false;
   PreparedCampaign pc;
   RunOptions o = options;
   o.stop = nullptr;
-  if (PrepareCampaign(c, o, nullptr, &pc, why) != RunStatus::kOk) return false;
-  pc.summary.campaign.calibrate_psi = campaign.calibrate_psi;
-  if (campaign.calibrate_psi) pc.summary.calibration_json = h.calibration;
-  const std::string hash = CampaignHash(pc.summary.campaign);
+  if (PrepareCampaign(campaign, o, nullptr, &pc, why, &stored) != RunStatus::kOk) return false;
+  const std::string hash = CampaignHash(pc);
   if (hash != h.campaign_hash) {
     if (why != nullptr) {
       *why = fmt::format("campaign hash {} in the header, {} for this run with the stored psi: the "
@@ -92,9 +88,12 @@ bool PrepareResumed(const Campaign& campaign, const ShardHeader& h, const RunOpt
 // Reads every record of a checkpoint file (checksum and end marker checked).
 bool ReadCheckpointFile(const std::string& path, ShardHeader* header,
                         std::vector<std::string>* records, nlohmann::json* timing,
-                        std::string* why) {
+                        std::string* why, bool* other_version) {
   ShardReader reader;
-  if (!reader.Open(path, why, kCheckpointMagic)) return false;
+  if (!reader.Open(path, why, kCheckpointMagic)) {
+    *other_version = reader.other_version();
+    return false;
+  }
   std::string payload;
   while (true) {
     const char tag = reader.Next(&payload, why);
@@ -184,8 +183,9 @@ RunStatus OpenCheckpointedRun(const Campaign& campaign, const ShardSpec& spec, C
   ShardHeader h;
   std::vector<std::string> payloads;
   std::string e;
-  if (!ReadCheckpointFile(ck.path, &h, &payloads, &resumed->timing, &e)) {
-    return Refuse(ck.path, "damaged: " + e, why);
+  bool other_version = false;
+  if (!ReadCheckpointFile(ck.path, &h, &payloads, &resumed->timing, &e, &other_version)) {
+    return Refuse(ck.path, (other_version ? "" : "damaged: ") + e, why);
   }
   const std::string diff = CheckpointMismatch(h, campaign, spec, kind);
   if (!diff.empty()) return Refuse(ck.path, "it is of another run: " + diff, why);
@@ -201,9 +201,10 @@ RunStatus OpenCheckpointedRun(const Campaign& campaign, const ShardSpec& spec, C
     if (!e.empty()) return Refuse(ck.path, "damaged: " + e, why);
   }
   const std::uint64_t n = TrialsInRecords(resumed->records, kind, campaign.trials);
-  log(fmt::format("resuming from {}: recovered {} of {} trials (trials x points), psi {} {}",
-                  ck.path, n, pc.points.size() * ShardTrials(campaign.trials, spec), pc.summary.psi,
-                  campaign.calibrate_psi ? "as calibrated and stored (not recomputed)" : "as given"));
+  log(fmt::format("resuming from {}: recovered {} of {} trials (trials x points), {} {}",
+                  ck.path, n, pc.points.size() * ShardTrials(campaign.trials, spec),
+                  PsiText(pc.summary),
+                  campaign.CalibratesPsi() ? "as calibrated and stored (not recomputed)" : "as given"));
   resumed->found = true;
   *prepared = std::move(pc);
   return RunStatus::kOk;

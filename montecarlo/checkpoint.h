@@ -22,12 +22,15 @@
 //
 // The file is a shard file (montecarlo/shard.h: header JSON, 'B' records in
 // EncodeBlockPartial's exact encoding, 'T' timing, 'E' record count and
-// FNV-1a checksum) under its own magic "BISACCK1", so neither is taken for
+// FNV-1a checksum) under its own magic "BISACCK2", so neither is taken for
 // the other. The header adds `checkpoint`: the kind ("fold" or "blocks"), the
 // trials kept, and the campaign as given (Campaign::ToJson), which a resume
-// compares with its own field by field. psi = "calibrate": the calibrated psi
-// (its bits) and the calibration are stored and reused on resume, not
-// recomputed (a checkpoint is written as soon as the calibration ends).
+// compares with its own field by field. Every point's psi (its bits,
+// `point_psi_bits`) and, with psi = "calibrate" or "calibrate_once", the
+// calibration records are stored and reused on resume, not recomputed (a
+// checkpoint is written as soon as the calibrations end). Format 2
+// ("BISACCK2", issue 12: psi per sweep point) replaces "BISACCK1" (one psi
+// for the campaign); a BISACCK1 checkpoint is refused, saying so.
 //
 // How it is written: temporary file DIR/NAME.tmp.PID, fsync, rename over
 // DIR/NAME, fsync of DIR. A kill or a full disk at any moment leaves the
@@ -56,7 +59,7 @@
 
 namespace bisac {
 
-inline constexpr std::string_view kCheckpointMagic = "BISACCK1";
+inline constexpr std::string_view kCheckpointMagic = "BISACCK2";
 
 // checkpoint.bisackpt (spec.count == 1 and !shard) or shard-I-of-N.bisackpt.
 std::string CheckpointFileName(const ShardSpec& spec, bool shard);

@@ -114,11 +114,11 @@ int MergeCommand(const std::vector<std::string>& inputs, const std::string& out_
   if (!WriteCampaignOutputs(dir, summary, &why)) return Failure("merge", why);
   if (!quiet) {
     std::cerr << fmt::format("bisac merge: {}: {} shard file(s), {} point(s) x {} scheme(s) x {} "
-                             "trials, psi {:.6g}; wrote {}/summary.csv, timing.csv, "
+                             "trials, {}; wrote {}/summary.csv, timing.csv, "
                              "trajectories.csv, meta.json\n",
                              summary.campaign.name, summary.distribution["shards"].size(),
                              summary.points.size(), summary.campaign.schemes.size(),
-                             summary.campaign.trials, summary.psi, dir);
+                             summary.campaign.trials, PsiText(summary), dir);
   }
   return 0;
 }

@@ -62,7 +62,7 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
   }
   ProgressMeter progress(options.progress,
                          planned_points.size() * mine * campaign.schemes.size() +
-                             (campaign.calibrate_psi ? campaign.calibration_trials : 0),
+                             PlannedCalibrationEpisodes(campaign),
                          options.progress_every_s);
 
   // Every rank opens the run the same way (a resumed checkpoint is read by
@@ -87,7 +87,7 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
   if (st == RunStatus::kInterrupted) Abort(rank, "interrupted during the psi calibration", 130);
 
   // Every rank must run the same campaign with the same psi, to the bit.
-  const std::string hash = CampaignHash(prepared.summary.campaign);
+  const std::string hash = CampaignHash(prepared);
   char root_hash[17] = {};
   std::memcpy(root_hash, hash.c_str(), std::min<std::size_t>(hash.size(), 16));
   MPI_Bcast(root_hash, 17, MPI_CHAR, 0, MPI_COMM_WORLD);
@@ -112,7 +112,7 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
                      TimingSoFar(wall, prepared.points.size(), wall_s,
                                  prepared.summary.calibration_wall_s, resumed.timing));
   };
-  if (checkpoint.enabled() && prepared.summary.calibration) write_checkpoint();
+  if (checkpoint.enabled() && prepared.summary.Calibrated()) write_checkpoint();
   // Rank 0 folds in (point, block) order: the blocks of other ranks before
   // `end` are received from their owners (block b from rank b mod K; each
   // rank sends in order), whatever block the run starts at.
@@ -202,11 +202,10 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
     }
     if (code == 0 && !quiet) {
       std::cerr << fmt::format("bisac run: {}: {} point(s) x {} scheme(s) x {} trials over {} MPI "
-                               "rank(s) x {} thread(s), psi {:.6g}{}, {:.1f} s; wrote "
+                               "rank(s) x {} thread(s), {}, {:.1f} s; wrote "
                                "{}/summary.csv, timing.csv, trajectories.csv, meta.json\n",
                                campaign.name, summary.points.size(), campaign.schemes.size(),
-                               campaign.trials, size, options.threads, summary.psi,
-                               summary.calibration || !summary.calibration_json.is_null() ? " (calibrated)" : "",
+                               campaign.trials, size, options.threads, PsiText(summary),
                                summary.wall_s, dir);
     }
   }

@@ -1,6 +1,7 @@
 #include "montecarlo/psi_calibration.h"
 
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -56,6 +57,36 @@ nlohmann::json PsiCalibration::ToJson() const {
           {"iterations", its}};
 }
 
+bool PsiCalibration::FromJson(const nlohmann::json& j, PsiCalibration* out, std::string* why) {
+  // A non-finite double is written as null (JSON has no NaN): read it back as NaN.
+  auto num = [](const nlohmann::json& o, const char* key) {
+    const nlohmann::json& v = o.at(key);
+    return v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
+  };
+  try {
+    PsiCalibration c;
+    c.psi = num(j, "psi");
+    c.converged = j.at("converged").get<bool>();
+    c.coverage = num(j, "coverage");
+    c.coverage_se = num(j, "coverage_se");
+    c.p = num(j, "p");
+    c.trials = j.at("trials").get<std::uint64_t>();
+    c.slots = j.at("slots_per_iteration").get<std::uint64_t>();
+    c.seed = j.at("seed").get<std::uint64_t>();
+    c.rel_tolerance = num(j, "rel_tolerance");
+    c.histogram = j.at("quantile_histogram").get<std::string>();
+    for (const nlohmann::json& it : j.at("iterations")) {
+      c.iterations.push_back(
+          {num(it, "psi_in"), num(it, "quantile"), num(it, "coverage"), num(it, "coverage_se")});
+    }
+    *out = std::move(c);
+    return true;
+  } catch (const nlohmann::json::exception& e) {
+    if (why != nullptr) *why = std::string("calibration record: ") + e.what();
+    return false;
+  }
+}
+
 RunStatus CalibratePsi(const Scenario& scenario_in, const PsiCalibrationOptions& opt,
                        PsiCalibration* out, std::string* why) {
   if (!opt.IsValid(why)) return RunStatus::kInvalid;
@@ -84,7 +115,9 @@ RunStatus CalibratePsi(const Scenario& scenario_in, const PsiCalibrationOptions&
     scenario.psi = psi;
     const Episode episode(scenario, scheme);
     if (opt.progress != nullptr) {
-      opt.progress->SetStage(fmt::format("calibrate-psi iteration {} (psi {:.6g})", k + 1, psi),
+      opt.progress->SetStage(fmt::format("calibrate-psi {}{}iteration {} (psi {:.6g})",
+                                         opt.progress_label, opt.progress_label.empty() ? "" : " ",
+                                         k + 1, psi),
                              opt.trials);
       if (k > 0) opt.progress->AddTotal(opt.trials);
     }

@@ -42,6 +42,7 @@ struct PsiCalibrationOptions {
   double rel_tolerance = 0.01;  // stop when psi changes by less than 1 %
   const std::atomic<int>* stop = nullptr;  // interrupt flag (may be null)
   ProgressMeter* progress = nullptr;       // may be null
+  std::string progress_label;              // prefixes the progress stage ("point 2/7 ...")
 
   bool IsValid(std::string* why) const;
 };
@@ -67,6 +68,9 @@ struct PsiCalibration {
   std::vector<PsiIteration> iterations;
 
   nlohmann::json ToJson() const;
+  // The inverse of ToJson (doubles round-trip exactly through JSON); false
+  // with *why when a field is missing or of the wrong type.
+  static bool FromJson(const nlohmann::json& j, PsiCalibration* out, std::string* why);
 };
 
 // Calibrates psi for `scenario` (its psi is the starting value; its

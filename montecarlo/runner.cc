@@ -1,6 +1,7 @@
 #include "montecarlo/runner.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -98,9 +99,103 @@ std::uint64_t TrialsInBlocks(std::uint64_t blocks, std::uint64_t trials) {
   return std::min(trials, blocks * kTrialBlockSize);
 }
 
+std::vector<double> PreparedCampaign::PointPsi() const {
+  std::vector<double> out;
+  for (const SweepPoint& p : points) out.push_back(p.scenario.psi);
+  return out;
+}
+
+namespace {
+
+// The psi every point shares, or NaN when they differ (CampaignSummary::psi).
+double SharedPsi(const std::vector<SweepPoint>& points, double base) {
+  if (points.empty()) return base;
+  const double first = points[0].scenario.psi;
+  for (const SweepPoint& p : points) {
+    if (std::bit_cast<std::uint64_t>(p.scenario.psi) != std::bit_cast<std::uint64_t>(first)) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  return first;
+}
+
+// The progress label of a point: "point 2/7 snr_threshold_db=35".
+std::string PointLabel(const std::vector<std::string>& keys, const SweepPoint& point,
+                       std::size_t index, std::size_t count) {
+  std::string out = fmt::format("point {}/{}", index + 1, count);
+  for (std::size_t k = 0; k < point.values.size() && k < keys.size(); ++k) {
+    out += fmt::format(" {}={}", keys[k], point.values[k]);
+  }
+  return out;
+}
+
+// psi = "calibrate" or "calibrate_once" (SPEC section 3): the fixed point on
+// each point's scenario, or once on the base. Same seed and trials for every
+// calibration (Campaign::CalibrationSeed).
+RunStatus CalibrateCampaignPsi(const RunOptions& options, ProgressMeter* progress,
+                               PreparedCampaign* pc, std::string* why) {
+  CampaignSummary& out = pc->summary;
+  Campaign& campaign = out.campaign;
+  PsiCalibrationOptions copt;
+  copt.trials = campaign.calibration_trials;
+  copt.seed = campaign.CalibrationSeed();
+  copt.threads = options.threads;
+  copt.stop = options.stop;
+  copt.progress = progress;
+  if (campaign.psi_mode == PsiMode::kCalibrateOnce) {
+    copt.p = campaign.scenario.confidence_p;
+    PsiCalibration cal;
+    const RunStatus st = CalibratePsi(campaign.scenario, copt, &cal, why);
+    if (st != RunStatus::kOk) return st;
+    campaign.scenario.psi = cal.psi;
+    out.calibration = cal;
+    // The sweep cannot touch psi (checked), so every point takes it.
+    for (SweepPoint& p : pc->points) p.scenario.psi = cal.psi;
+    return RunStatus::kOk;
+  }
+  for (std::size_t i = 0; i < pc->points.size(); ++i) {
+    SweepPoint& point = pc->points[i];
+    copt.p = point.scenario.confidence_p;  // the point's own p (it may be swept)
+    copt.progress_label = PointLabel(out.sweep_keys, point, i, pc->points.size());
+    if (progress != nullptr && i > 0) progress->AddTotal(copt.trials);
+    PsiCalibration cal;
+    std::string inner;
+    const RunStatus st = CalibratePsi(point.scenario, copt, &cal, &inner);
+    if (st == RunStatus::kInvalid && why != nullptr) *why = copt.progress_label + ": " + inner;
+    if (st != RunStatus::kOk) return st;
+    point.scenario.psi = cal.psi;
+    out.point_calibrations.push_back(std::move(cal));
+  }
+  return RunStatus::kOk;
+}
+
+// Takes the psi an earlier process stored (a checkpoint or a shard header).
+bool TakeStoredPsi(const StoredPsi& stored, PreparedCampaign* pc, std::string* why) {
+  CampaignSummary& out = pc->summary;
+  const bool per_point = out.campaign.psi_mode == PsiMode::kCalibratePerPoint;
+  if (stored.point_psi.size() != pc->points.size() ||
+      (per_point && stored.points.size() != pc->points.size()) ||
+      (out.campaign.psi_mode == PsiMode::kCalibrateOnce && !stored.once)) {
+    if (why != nullptr) {
+      *why = fmt::format("the stored psi has {} point(s) and {} calibration(s); the campaign has {} "
+                         "point(s) with psi = {}", stored.point_psi.size(),
+                         stored.points.size() + (stored.once ? 1 : 0), pc->points.size(),
+                         out.campaign.CalibratesPsi() ? PsiModeName(out.campaign.psi_mode) : "a number");
+    }
+    return false;
+  }
+  out.campaign.scenario.psi = stored.base_psi;
+  for (std::size_t i = 0; i < pc->points.size(); ++i) pc->points[i].scenario.psi = stored.point_psi[i];
+  out.calibration = stored.once;
+  if (per_point) out.point_calibrations = stored.points;
+  return true;
+}
+
+}  // namespace
+
 RunStatus PrepareCampaign(const Campaign& campaign_in, const RunOptions& options,
                           ProgressMeter* progress, PreparedCampaign* prepared,
-                          std::string* why) {
+                          std::string* why, const StoredPsi* stored) {
   if (!options.IsValid(why)) return RunStatus::kInvalid;
   std::string inner;
   if (!campaign_in.IsValid(&inner)) {
@@ -111,31 +206,20 @@ RunStatus PrepareCampaign(const Campaign& campaign_in, const RunOptions& options
   CampaignSummary& out = pc.summary;
   out.campaign = campaign_in;
   out.threads = options.threads;
-  Campaign& campaign = out.campaign;
-  for (const SweepAxis& a : campaign.sweeps) out.sweep_keys.push_back(a.key);
-  if (!campaign.Points(&pc.points, why)) return RunStatus::kInvalid;
+  for (const SweepAxis& a : out.campaign.sweeps) out.sweep_keys.push_back(a.key);
+  if (!out.campaign.Points(&pc.points, why)) return RunStatus::kInvalid;
 
-  // psi: given, or calibrated on the base scenario first (deterministic:
-  // the same campaign gives the same psi in every process).
-  if (campaign.calibrate_psi) {
+  // psi: stored, given, or calibrated first (deterministic: the same
+  // campaign gives the same psi in every process).
+  if (stored != nullptr) {
+    if (!TakeStoredPsi(*stored, &pc, why)) return RunStatus::kInvalid;
+  } else if (out.campaign.CalibratesPsi()) {
     const auto t0 = std::chrono::steady_clock::now();
-    PsiCalibrationOptions copt;
-    copt.trials = campaign.calibration_trials;
-    copt.p = campaign.scenario.confidence_p;
-    copt.seed = campaign.CalibrationSeed();
-    copt.threads = options.threads;
-    copt.stop = options.stop;
-    copt.progress = progress;
-    PsiCalibration cal;
-    const RunStatus st = CalibratePsi(campaign.scenario, copt, &cal, why);
+    const RunStatus st = CalibrateCampaignPsi(options, progress, &pc, why);
     if (st != RunStatus::kOk) return st;
-    campaign.scenario.psi = cal.psi;
-    out.calibration = cal;
     out.calibration_wall_s = Seconds(t0);
-    // The sweep cannot touch psi (checked), so every point takes it.
-    for (SweepPoint& p : pc.points) p.scenario.psi = cal.psi;
   }
-  out.psi = campaign.scenario.psi;
+  out.psi = SharedPsi(pc.points, out.campaign.scenario.psi);
   *prepared = std::move(pc);
   return RunStatus::kOk;
 }
@@ -160,11 +244,8 @@ RunStatus RunCampaignBlocks(const PreparedCampaign& prepared, const RunOptions& 
     const SweepPoint& point = points[pi];
     const Scenario& s = point.scenario;
     if (progress != nullptr) {
-      std::string stage = fmt::format("point {}/{}", pi + 1, points.size());
-      for (std::size_t k = 0; k < point.values.size(); ++k) {
-        stage += fmt::format(" {}={}", prepared.summary.sweep_keys[k], point.values[k]);
-      }
-      progress->SetStage(stage, selected_trials);
+      progress->SetStage(PointLabel(prepared.summary.sweep_keys, point, pi, points.size()),
+                         selected_trials);
     }
 
     std::vector<std::unique_ptr<Episode>> episodes;
@@ -347,6 +428,10 @@ std::uint64_t SummaryFolder::TrialsFolded() const {
   return (summary_.points.size() - 1) * trials_ + TrialsInBlocks(next_block_, trials_);
 }
 
+std::uint64_t PlannedCalibrationEpisodes(const Campaign& campaign) {
+  return campaign.CalibratesPsi() ? campaign.calibration_trials : 0;
+}
+
 bool LoadRunCampaign(const RunArgs& args, Campaign* campaign, std::string* why) {
   if (!LoadCampaignFile(args.campaign_path, campaign, why)) return false;
   if (args.threads < 1) {
@@ -385,7 +470,7 @@ RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
   // iteration (more are added as they start).
   const std::uint64_t planned =
       planned_points.size() * campaign_in.trials * campaign_in.schemes.size() +
-      (campaign_in.calibrate_psi ? campaign_in.calibration_trials : 0);
+      PlannedCalibrationEpisodes(campaign_in);
   ProgressMeter progress(options.progress, planned, options.progress_every_s);
 
   PreparedCampaign prepared;
@@ -409,7 +494,7 @@ RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
                                         prepared.summary.calibration_wall_s, resumed.timing));
   };
   // A fresh calibration is kept at once: a resume never recomputes psi.
-  if (checkpoint.enabled() && prepared.summary.calibration) write();
+  if (checkpoint.enabled() && prepared.summary.Calibrated()) write();
   st = RunCampaignBlocks(
       prepared, options, [](std::uint64_t) { return true; }, &progress,
       [&](BlockPartial&& p) {
@@ -420,7 +505,7 @@ RunStatus RunCampaign(const Campaign& campaign_in, const RunOptions& options,
       &wall, folder.Next());
   progress.Finish();
   if (st == RunStatus::kInterrupted && checkpoint.enabled() &&
-      folder.TrialsFolded() + (prepared.summary.calibration ? 1 : 0) > 0) {
+      folder.TrialsFolded() + (prepared.summary.Calibrated() ? 1 : 0) > 0) {
     write();
   }
   if (report != nullptr) *report = checkpoint.Report(resumed.found, recovered);

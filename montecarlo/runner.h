@@ -98,20 +98,24 @@ struct PointSummary {
 };
 
 struct CampaignSummary {
-  Campaign campaign;                        // as run
+  Campaign campaign;                        // as run (its scenario.psi: the base psi used)
   std::vector<std::string> sweep_keys;
-  std::vector<PointSummary> points;         // cartesian order
-  double psi = 0.0;                         // psi of the base scenario, as used
-  std::optional<PsiCalibration> calibration;  // when psi = "calibrate"
+  std::vector<PointSummary> points;         // cartesian order; each scenario.psi as used
+  // The psi every point used when they share one (a given psi, "calibrate_once",
+  // or "calibrate" where all points calibrate to the same bits); NaN when the
+  // points' psi differ (then see each point's scenario.psi).
+  double psi = 0.0;
+  std::optional<PsiCalibration> calibration;   // psi = "calibrate_once"
+  std::vector<PsiCalibration> point_calibrations;  // psi = "calibrate": one per point
   int threads = 0;
   double wall_s = 0.0;
   double calibration_wall_s = 0.0;
   std::vector<PerTrialRow> per_trial;       // only with campaign.per_trial
-  // Set by `bisac merge` (issue 7): the calibration as the shards recorded
-  // it (meta.json's `calibration` when `calibration` is empty), and how the
-  // run was distributed (meta.json's `distribution`). Null otherwise.
-  nlohmann::json calibration_json;
+  // Set by `bisac merge` and `--mpi` (issue 7): how the run was distributed
+  // (meta.json's `distribution`). Null otherwise.
   nlohmann::json distribution;
+
+  bool Calibrated() const { return calibration.has_value() || !point_calibrations.empty(); }
 
   // The scheme `label` at the point whose values are `values`; null if none.
   const SchemeSummary* Find(const std::vector<std::string>& values,
@@ -122,11 +126,23 @@ struct CampaignSummary {
 std::uint64_t BlockCount(std::uint64_t trials);
 
 // A campaign ready to run: its points and psi (calibrated when asked).
-// summary has the campaign (psi set), sweep keys, psi, calibration, threads;
+// summary has the campaign (psi set), sweep keys, psi, calibrations, threads;
 // no points yet.
 struct PreparedCampaign {
   CampaignSummary summary;
-  std::vector<SweepPoint> points;
+  std::vector<SweepPoint> points;  // each scenario.psi: the psi the point runs with
+
+  // Every point's psi, in point order.
+  std::vector<double> PointPsi() const;
+};
+
+// psi as an earlier process decided it (a checkpoint's or a shard's header,
+// montecarlo/shard.h): PrepareCampaign then takes it and calibrates nothing.
+struct StoredPsi {
+  double base_psi = 0.0;               // the campaign scenario's psi as used
+  std::vector<double> point_psi;       // one per point, as used
+  std::optional<PsiCalibration> once;  // psi = "calibrate_once"
+  std::vector<PsiCalibration> points;  // psi = "calibrate": one per point
 };
 
 // The block partial of trial block `block` (trials 64 block ...) at one point.
@@ -148,9 +164,17 @@ struct BlockPosition {
 
 // Validates the campaign, builds its points and calibrates psi when asked
 // (deterministic: same campaign, same psi, for any thread count).
+// psi = "calibrate_once": one calibration on the base scenario, every point
+// takes it. psi = "calibrate": each point's calibration on that point's
+// scenario (every field of it: snr_threshold_db, infeasible_policy, ...),
+// all with the campaign's calibration seed and trials (Campaign::
+// CalibrationSeed), one point after the other, each parallel over its trials
+// on options.threads threads (so the result does not depend on the thread
+// count). With `stored` (non-null) nothing is calibrated: its psi is taken
+// (kInvalid when its point count does not match).
 RunStatus PrepareCampaign(const Campaign& campaign, const RunOptions& options,
                           ProgressMeter* progress, PreparedCampaign* prepared,
-                          std::string* why = nullptr);
+                          std::string* why = nullptr, const StoredPsi* stored = nullptr);
 
 // Runs the blocks b with select(b) at every point, point by point, handing
 // each block partial to `sink` (on the calling thread, in (point, block)
@@ -194,6 +218,10 @@ class SummaryFolder {
   std::vector<SchemeStatistics> total_;
   std::vector<std::vector<SchemeStatistics>> finished_totals_;  // kept for Snapshot
 };
+
+// The calibration episodes a progress meter plans at the start: the first
+// iteration of the first calibration (the others are added as they start).
+std::uint64_t PlannedCalibrationEpisodes(const Campaign& campaign);
 
 // Trials x points in the first `blocks` blocks of a point of `trials` trials.
 std::uint64_t TrialsInBlocks(std::uint64_t blocks, std::uint64_t trials);

@@ -32,7 +32,7 @@
 namespace bisac {
 namespace {
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;  // 2: psi per point (issue 12)
 constexpr const char* kExtension = ".bisacshard";
 
 std::string Hex64(std::uint64_t v) { return fmt::format("{:016x}", v); }
@@ -159,15 +159,22 @@ std::string ShardFileName(const ShardSpec& spec) {
 
 std::string BisacVersion() { return BISAC_VERSION; }
 
-std::string CampaignHash(const Campaign& campaign) {
+std::string CampaignHash(const Campaign& campaign, const std::vector<double>& point_psi) {
   nlohmann::json j = campaign.ToJson();
   j.erase("source");
   j.erase("output");
-  const std::string text =
-      fmt::format("{}\npsi_bits={:016x}\nblock_size={}\nshard_format={}\nversion={}\ncommit={}\n",
-                  j.dump(), std::bit_cast<std::uint64_t>(campaign.scenario.psi), kTrialBlockSize,
-                  kFormatVersion, BisacVersion(), GitCommit());
+  std::string points;
+  for (double psi : point_psi) points += Hex64(std::bit_cast<std::uint64_t>(psi)) + ",";
+  const std::string text = fmt::format(
+      "{}\npsi_bits={:016x}\npoint_psi_bits={}\nblock_size={}\nshard_format={}\nversion={}\n"
+      "commit={}\n",
+      j.dump(), std::bit_cast<std::uint64_t>(campaign.scenario.psi), points, kTrialBlockSize,
+      kFormatVersion, BisacVersion(), GitCommit());
   return Hex64(codec::Fnv1a64(text));
+}
+
+std::string CampaignHash(const PreparedCampaign& prepared) {
+  return CampaignHash(prepared.summary.campaign, prepared.PointPsi());
 }
 
 void EncodeBlockPartial(const BlockPartial& p, std::string* out) {
@@ -276,7 +283,12 @@ nlohmann::json ShardHeader::ToJson() const {
   j["schemes"] = schemes;
   j["psi"] = psi;
   j["psi_bits"] = Hex64(std::bit_cast<std::uint64_t>(psi));
+  nlohmann::json bits = nlohmann::json::array();
+  for (double v : point_psi) bits.push_back(Hex64(std::bit_cast<std::uint64_t>(v)));
+  j["point_psi"] = point_psi;  // informational; point_psi_bits are read back
+  j["point_psi_bits"] = bits;
   j["calibration"] = calibration;
+  j["point_calibrations"] = point_calibrations;
   j["campaign_toml"] = campaign.text;
   j["campaign_source"] = campaign.source;
   j["trials"] = campaign.trials;
@@ -292,7 +304,7 @@ bool ShardHeader::FromJson(const nlohmann::json& j, ShardHeader* h, std::string*
   try {
     if (j.at("format").get<std::string>() != "bisac-shard" ||
         j.at("format_version").get<int>() != kFormatVersion) {
-      if (why != nullptr) *why = "not a bisac shard of format version 1";
+      if (why != nullptr) *why = fmt::format("not a bisac shard of format version {}", kFormatVersion);
       return false;
     }
     if (j.at("block_size_trials").get<std::uint64_t>() != kTrialBlockSize) {
@@ -312,7 +324,15 @@ bool ShardHeader::FromJson(const nlohmann::json& j, ShardHeader* h, std::string*
       return false;
     }
     r.psi = std::bit_cast<double>(bits);
+    for (const nlohmann::json& b : j.at("point_psi_bits")) {
+      if (!ParseHex64(b.get<std::string>(), &bits)) {
+        if (why != nullptr) *why = "point_psi_bits: not 16 hex digits";
+        return false;
+      }
+      r.point_psi.push_back(std::bit_cast<double>(bits));
+    }
     r.calibration = j.at("calibration");
+    r.point_calibrations = j.at("point_calibrations");
     r.campaign.text = j.at("campaign_toml").get<std::string>();
     r.campaign.source = j.at("campaign_source").get<std::string>();
     r.campaign.trials = j.at("trials").get<std::uint64_t>();
@@ -337,13 +357,18 @@ ShardHeader MakeShardHeader(const PreparedCampaign& prepared, const CampaignSour
                             const ShardSpec& spec, int threads) {
   const CampaignSummary& s = prepared.summary;
   ShardHeader h;
-  h.campaign_hash = CampaignHash(s.campaign);
+  h.campaign_hash = CampaignHash(prepared);
   h.spec = spec;
   h.points = prepared.points.size();
   h.blocks_per_point = BlockCount(s.campaign.trials);
   h.schemes = s.campaign.schemes.size();
-  h.psi = s.psi;
-  h.calibration = s.calibration ? s.calibration->ToJson() : s.calibration_json;
+  h.psi = s.campaign.scenario.psi;
+  h.point_psi = prepared.PointPsi();
+  if (s.calibration) h.calibration = s.calibration->ToJson();
+  if (!s.point_calibrations.empty()) {
+    h.point_calibrations = nlohmann::json::array();
+    for (const PsiCalibration& c : s.point_calibrations) h.point_calibrations.push_back(c.ToJson());
+  }
   h.campaign = src;
   h.bisac_version = BisacVersion();
   h.git_commit = GitCommit();
@@ -351,17 +376,36 @@ ShardHeader MakeShardHeader(const PreparedCampaign& prepared, const CampaignSour
   return h;
 }
 
+bool StoredPsiOf(const ShardHeader& h, StoredPsi* stored, std::string* why) {
+  StoredPsi out;
+  out.base_psi = h.psi;
+  out.point_psi = h.point_psi;
+  if (!h.calibration.is_null()) {
+    PsiCalibration c;
+    if (!PsiCalibration::FromJson(h.calibration, &c, why)) return false;
+    out.once = std::move(c);
+  }
+  if (h.point_calibrations.is_array()) {
+    for (const nlohmann::json& j : h.point_calibrations) {
+      PsiCalibration c;
+      if (!PsiCalibration::FromJson(j, &c, why)) return false;
+      out.points.push_back(std::move(c));
+    }
+  }
+  *stored = std::move(out);
+  return true;
+}
+
 bool PrepareFromHeader(const ShardHeader& h, PreparedCampaign* prepared, std::string* why) {
   Campaign c;
   if (!ParseCampaign(h.campaign.text, h.campaign.source, &c, why)) return false;
   c.trials = h.campaign.trials;
   c.seed = h.campaign.seed;
-  c.scenario.psi = h.psi;
-  if (!c.IsValid(why)) return false;
+  StoredPsi stored;
+  if (!StoredPsiOf(h, &stored, why)) return false;
   PreparedCampaign pc;
-  if (!c.Points(&pc.points, why)) return false;
-  for (SweepPoint& p : pc.points) p.scenario.psi = h.psi;
-  const std::string hash = CampaignHash(c);
+  if (PrepareCampaign(c, RunOptions{}, nullptr, &pc, why, &stored) != RunStatus::kOk) return false;
+  const std::string hash = CampaignHash(pc);
   if (hash != h.campaign_hash) {
     if (why != nullptr) {
       *why = fmt::format(
@@ -376,10 +420,6 @@ bool PrepareFromHeader(const ShardHeader& h, PreparedCampaign* prepared, std::st
     if (why != nullptr) *why = "header counts do not match the campaign";
     return false;
   }
-  pc.summary.campaign = c;
-  for (const SweepAxis& a : c.sweeps) pc.summary.sweep_keys.push_back(a.key);
-  pc.summary.psi = h.psi;
-  pc.summary.calibration_json = h.calibration;
   *prepared = std::move(pc);
   return true;
 }
@@ -392,6 +432,14 @@ bool ShardReader::Open(const std::string& path, std::string* why, std::string_vi
   if (!in_) return Fail(why, "cannot open: " + std::string(std::strerror(errno)));
   std::string head(8, '\0');
   if (!Read(head.data(), 8) || head != magic) {
+    if (head.compare(0, 7, magic.substr(0, 7)) == 0) {
+      other_version_ = true;
+      return Fail(why, fmt::format(
+                           "format {} was written by an older or newer bisac; this build reads {} "
+                           "(format 2 and later keep every sweep point's psi): run it again "
+                           "with this build",
+                           head, magic));
+    }
     return Fail(why, magic == kShardMagic ? "not a bisac shard file (bad magic)"
                                           : "bad magic: not a file of this kind (truncated?)");
   }
@@ -552,7 +600,7 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
   ProgressMeter progress(options.progress,
                          planned_points.size() * ShardTrials(campaign.trials, spec) *
                                  campaign.schemes.size() +
-                             (campaign.calibrate_psi ? campaign.calibration_trials : 0),
+                             PlannedCalibrationEpisodes(campaign),
                          options.progress_every_s);
   PreparedCampaign prepared;
   ResumedRun resumed;
@@ -596,7 +644,7 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
                      TimingSoFar(wall, prepared.points.size(), seconds(),
                                  prepared.summary.calibration_wall_s, resumed.timing));
   };
-  if (checkpoint.enabled() && prepared.summary.calibration) write();
+  if (checkpoint.enabled() && prepared.summary.Calibrated()) write();
   st = RunCampaignBlocks(
       prepared, options, [&](std::uint64_t b) { return spec.Has(b); }, &progress,
       [&](BlockPartial&& p) {
@@ -606,7 +654,7 @@ RunStatus RunShard(const CampaignSource& src, const Campaign& campaign, const Sh
       &wall, from);
   progress.Finish();
   if (st == RunStatus::kInterrupted && checkpoint.enabled() &&
-      (!done.empty() || prepared.summary.calibration)) {
+      (!done.empty() || prepared.summary.Calibrated())) {
     write();
   }
   if (report != nullptr) *report = checkpoint.Report(resumed.found, recovered);

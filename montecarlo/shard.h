@@ -17,14 +17,16 @@
 // point and of the short last block). Shards with no block (N > blocks) are
 // valid and hold no records.
 //
-// psi = "calibrate": every shard calibrates psi itself, deterministically
-// (calibration_seed, calibration_trials: the same psi to the bit in every
-// process, whatever its thread count); psi enters the campaign hash, so
-// shards that disagree refuse to merge.
+// psi = "calibrate" (every point's) or "calibrate_once": every shard
+// calibrates psi itself, deterministically (calibration_seed,
+// calibration_trials: the same psi to the bit in every process, whatever its
+// thread count); every point's psi enters the campaign hash, so shards that
+// disagree refuse to merge.
 //
 // The shard file, DIR/shard-I-of-N.bisacshard (binary, little endian):
 //
-//   "BISACSH1"                      8-byte magic (format version 1)
+//   "BISACSH2"                      8-byte magic (format version 2: psi per
+//                                   point; version 1 files are refused)
 //   varint n, n bytes               header: JSON text (see ShardHeader)
 //   per record:  'B', varint n, n bytes   one block partial (EncodeBlockPartial),
 //                                          in (point, block) order
@@ -32,14 +34,14 @@
 //   'E', u64 records, u64 FNV-1a 64 of every byte before the 'E'
 //
 // Doubles are written as their raw IEEE-754 bits (the header's psi as
-// "psi_bits", 16 hex digits), counts as LEB128 varints, histograms sparsely
+// "psi_bits", each point's as "point_psi_bits", 16 hex digits), counts as LEB128 varints, histograms sparsely
 // (non-empty bins only), so the merged summary is byte-identical and a block
 // costs a few tens of kB whatever the campaign's trial count. The file is
 // written to a temporary name and renamed when complete.
 //
 // The campaign hash: FNV-1a 64 of the resolved campaign (Campaign::ToJson
 // without its `source` and `output`, which name places, not the
-// experiment), the psi used (its bits), the block size, the shard format
+// experiment), the psi used (its bits) and every point's, the block size, the shard format
 // version, the bisac version and the git commit it was built from. Shards of
 // a different campaign, psi, or bisac build refuse to merge.
 #ifndef BISAC_MONTECARLO_SHARD_H_
@@ -70,8 +72,10 @@ std::string ShardFileName(const ShardSpec& spec);  // shard-I-of-N.bisacshard
 // The trials of shard `spec`'s blocks at one point of `trials` trials.
 std::uint64_t ShardTrials(std::uint64_t trials, const ShardSpec& spec);
 
-// 16 hex digits. `campaign` must carry the psi used in its scenario.
-std::string CampaignHash(const Campaign& campaign);
+// 16 hex digits. `campaign` must carry the psi used in its scenario, and
+// `point_psi` every point's psi as used (PreparedCampaign::PointPsi).
+std::string CampaignHash(const Campaign& campaign, const std::vector<double>& point_psi);
+std::string CampaignHash(const PreparedCampaign& prepared);
 
 // The bisac version (CMake project version).
 std::string BisacVersion();
@@ -102,8 +106,10 @@ struct ShardHeader {
   std::uint64_t points = 0;
   std::uint64_t blocks_per_point = 0;
   std::uint64_t schemes = 0;
-  double psi = 0.0;
-  nlohmann::json calibration;  // null with a given psi
+  double psi = 0.0;                 // the campaign scenario's psi as used
+  std::vector<double> point_psi;    // every point's psi as used
+  nlohmann::json calibration;       // psi = "calibrate_once": its record; else null
+  nlohmann::json point_calibrations;  // psi = "calibrate": one record per point; else null
   CampaignSource campaign;
   std::string bisac_version;
   std::string git_commit;
@@ -125,9 +131,15 @@ ShardHeader MakeShardHeader(const PreparedCampaign& prepared, const CampaignSour
 // running anything; checks that the rebuilt campaign has the header's hash.
 bool PrepareFromHeader(const ShardHeader& h, PreparedCampaign* prepared, std::string* why);
 
+// The psi a header stores (every point's, and the calibrations), for
+// PrepareCampaign.
+bool StoredPsiOf(const ShardHeader& h, StoredPsi* stored, std::string* why);
+
 // The 8-byte magic of a shard file; a checkpoint (montecarlo/checkpoint.h)
 // has the same layout under its own magic, so neither is taken for the other.
-inline constexpr std::string_view kShardMagic = "BISACSH1";
+// The last character is the format version: a file of another version is
+// refused with a message that says so.
+inline constexpr std::string_view kShardMagic = "BISACSH2";
 
 // Streams a shard file: header, then block partials, then the trailer.
 class ShardWriter {
@@ -169,6 +181,8 @@ class ShardReader {
 
   const ShardHeader& header() const { return header_; }
   const std::string& path() const { return path_; }
+  // Open failed on a magic of this kind but another format version.
+  bool other_version() const { return other_version_; }
 
  private:
   bool Fail(std::string* why, const std::string& m);
@@ -180,6 +194,7 @@ class ShardReader {
   std::uint64_t hash_ = 0xcbf29ce484222325ull;
   std::uint64_t records_ = 0;
   ShardHeader header_;
+  bool other_version_ = false;
 };
 
 // `bisac run --shard I/N`: runs the shard's blocks of `campaign` and writes

@@ -1,5 +1,7 @@
 #include "montecarlo/summary_writer.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iterator>
 
@@ -44,7 +46,7 @@ std::string SummaryCsvHeader(const CampaignSummary& s) {
          "pcrb_known_start_pos_m2,crb_pred_m2,"
          "crb_true_m2,nees_mean,nees_se,nees_lo,nees_hi,nees_median,snr_mean_db,"
          "snr_p05_db,outage,outage_se,coverage,coverage_se,sca_iters_mean,"
-         "infeasible_slots,diverged_trials\n";
+         "infeasible_slots,diverged_trials,psi_used\n";
 }
 
 std::string SummaryCsv(const CampaignSummary& s) {
@@ -66,8 +68,8 @@ std::string SummaryCsv(const CampaignSummary& s) {
                          r.coverage_se, r.sca_iters_mean}) {
           fmt::format_to(std::back_inserter(out), ",{:.17g}", v);
         }
-        fmt::format_to(std::back_inserter(out), ",{},{}\n", r.infeasible_slots,
-                       r.diverged_trials);
+        fmt::format_to(std::back_inserter(out), ",{},{},{:.17g}\n", r.infeasible_slots,
+                       r.diverged_trials, p.scenario.psi);
       }
     }
   }
@@ -127,13 +129,26 @@ std::string PerTrialCsv(const CampaignSummary& s) {
   return out;
 }
 
+std::string PsiText(const CampaignSummary& s) {
+  const char* how = s.campaign.psi_mode == PsiMode::kCalibratePerPoint ? "calibrated at every point"
+                    : s.campaign.psi_mode == PsiMode::kCalibrateOnce   ? "calibrated once"
+                                                                       : "given";
+  if (!std::isnan(s.psi) || s.points.empty()) return fmt::format("psi {:.6g} ({})", s.psi, how);
+  double lo = s.points[0].scenario.psi, hi = lo;
+  for (const PointSummary& p : s.points) {
+    lo = std::min(lo, p.scenario.psi);
+    hi = std::max(hi, p.scenario.psi);
+  }
+  return fmt::format("psi {:.6g}..{:.6g} over {} points ({})", lo, hi, s.points.size(), how);
+}
+
 nlohmann::json MetaJson(const CampaignSummary& s) {
   nlohmann::json j;
   j["campaign"] = s.campaign.ToJson();
+  // null (JSON has no NaN) when the points' psi differ: see points[k].psi.
   j["psi_used"] = s.psi;
-  const bool calibrated = s.calibration || !s.calibration_json.is_null();
-  j["psi_source"] = calibrated ? "calibrated" : "given";
-  j["calibration"] = s.calibration ? s.calibration->ToJson() : s.calibration_json;
+  j["psi_source"] = s.Calibrated() ? "calibrated" : "given";
+  j["calibration"] = s.calibration ? s.calibration->ToJson() : nlohmann::json();
   j["seed"] = s.campaign.seed;
   j["trials"] = s.campaign.trials;
   j["threads"] = s.threads;
@@ -148,8 +163,8 @@ nlohmann::json MetaJson(const CampaignSummary& s) {
   };
   if (s.calibration) {
     j["histograms"]["psi_ratio"] = s.calibration->histogram;
-  } else if (s.calibration_json.is_object() && s.calibration_json.contains("quantile_histogram")) {
-    j["histograms"]["psi_ratio"] = s.calibration_json["quantile_histogram"];
+  } else if (!s.point_calibrations.empty()) {
+    j["histograms"]["psi_ratio"] = s.point_calibrations[0].histogram;
   }
   j["statistics"] = {
       {"unit", "the trial: one sample per trial per slot; the `all` row (slots 2..N) "
@@ -176,6 +191,9 @@ nlohmann::json MetaJson(const CampaignSummary& s) {
                           "trials that diverge at some slot)"},
       {"outage", "P(snr_db < gamma_c) on the true channel; nan when gamma_c is off"},
       {"coverage", "P(|dh| <= eps) over slots >= 2; 0 for non_robust (eps = 0)"},
+      {"psi_used", "summary.csv: the channel-error scale psi the point ran with (eps = psi "
+                   "|M[n|n-1]|_F: |dh| per unit of the Frobenius norm of the prediction "
+                   "covariance); the same on every row of a point"},
       {"infeasible_slots", "slot rows: trials whose slot was infeasible; `all`: total "
                            "over slots 2..N"},
       {"trajectories", "trajectories.csv: trial 0 of every scheme x point; its solve_us "
@@ -189,10 +207,16 @@ nlohmann::json MetaJson(const CampaignSummary& s) {
   j["wall_time_s"] = s.wall_s;
   j["calibration_wall_time_s"] = s.calibration_wall_s;
   nlohmann::json points = nlohmann::json::array();
-  for (const PointSummary& p : s.points) {
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    const PointSummary& p = s.points[i];
     nlohmann::json values = nlohmann::json::object();
     for (std::size_t k = 0; k < s.sweep_keys.size(); ++k) values[s.sweep_keys[k]] = p.values[k];
-    points.push_back({{"values", values}, {"wall_s", p.wall_s}});
+    // psi = "calibrate": the point's own calibration (its fixed-point
+    // iterations and measured coverage); otherwise null (see `calibration`).
+    const nlohmann::json cal =
+        i < s.point_calibrations.size() ? s.point_calibrations[i].ToJson() : nlohmann::json();
+    points.push_back({{"values", values}, {"psi", p.scenario.psi}, {"calibration", cal},
+                      {"wall_s", p.wall_s}});
   }
   j["points"] = points;
   nlohmann::json files = {"summary.csv", "timing.csv", "trajectories.csv", "meta.json"};

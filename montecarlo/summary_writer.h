@@ -8,9 +8,10 @@
 //   trajectories.csv  trial 0 of every scheme x point, slot by slot (the
 //                     `bisac episode` trace columns, prefixed)
 //   trials.csv        one row per scheme x point x trial (per_trial = true)
-//   meta.json         the resolved campaign, psi (and its calibration), seed,
-//                     threads, trials, block size, histogram layouts, git
-//                     commit, library versions, wall time
+//   meta.json         the resolved campaign, psi (and its calibration), each
+//                     point's psi (and, with psi = "calibrate", its
+//                     calibration), seed, threads, trials, block size,
+//                     histogram layouts, git commit, library versions, wall time
 #ifndef BISAC_MONTECARLO_SUMMARY_WRITER_H_
 #define BISAC_MONTECARLO_SUMMARY_WRITER_H_
 
@@ -22,13 +23,17 @@
 
 namespace bisac {
 
-// The summary.csv header: scheme,fixed,<sweep keys>,slot,<statistics>.
+// The summary.csv header: scheme,fixed,<sweep keys>,slot,<statistics>,psi_used.
 std::string SummaryCsvHeader(const CampaignSummary& s);
 std::string SummaryCsv(const CampaignSummary& s);
 std::string TimingCsv(const CampaignSummary& s);
 std::string TrajectoriesCsv(const CampaignSummary& s);
 std::string PerTrialCsv(const CampaignSummary& s);
 nlohmann::json MetaJson(const CampaignSummary& s);
+
+// How the run's psi reads in one-line messages: "psi 3.317e-07 (calibrated
+// once)", "psi 3.1e-07..4.4e-07 over 7 points (calibrated at every point)".
+std::string PsiText(const CampaignSummary& s);
 
 // Creates `dir` (and parents) and writes every file atomically: each is
 // written to a temporary name and renamed. False with *why on failure.

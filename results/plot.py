@@ -322,6 +322,36 @@ FIGURES = [("fig2_convergence", "Fig. 2: CRB vs SCA iteration, Pt 30-45 dBm"),
            ("consistency_nees", "Per-slot mean NEES against its 95 % χ² band, EKF and IEKF")]
 
 
+def calibration_text(cal):
+    iters = cal.get("iterations", [])
+    iters = len(iters) if isinstance(iters, list) else iters
+    return (f"coverage {cal.get('coverage', math.nan):.4f} ± {cal.get('coverage_se', math.nan):.4f} "
+            f"(target p), {iters} fixed-point iterations")
+
+
+def psi_line(raw):
+    """One ψ (given, or psi = "calibrate_once"), or each point's (psi = "calibrate": then
+    meta.json's psi_used is null and every point has its psi and calibration)."""
+    cal = raw.get("calibration") or {}
+    if raw.get("psi_used") is not None and not any(p.get("calibration") for p in raw.get("points", [])):
+        return (f"ψ used: {raw.get('psi_used'):.6g} ({raw.get('psi_source')})"
+                + (f"; {calibration_text(cal)}" if cal else ""))
+    parts = []
+    for p in raw.get("points", []):
+        at = ", ".join(f"{k} = {v}" for k, v in p.get("values", {}).items()) or "the point"
+        pc = p.get("calibration") or {}
+        parts.append(f"{at}: {p.get('psi', math.nan):.6g}" + (f" ({calibration_text(pc)})" if pc else ""))
+    return f"ψ calibrated at every sweep point: " + "; ".join(parts)
+
+
+def point_psi(summary, raw, gamma):
+    """The ψ the γc = `gamma` rows ran with (summary.csv psi_used), else meta.json's psi_used."""
+    for r in summary:
+        if r.get("snr_threshold_db") == gamma and r.get("psi_used"):
+            return num(r["psi_used"])
+    return raw.get("psi_used") if raw.get("psi_used") is not None else math.nan
+
+
 def header_lines(meta, raw):
     cmd = "bash scripts/run.sh  (bisac run montecarlo/campaigns/paper.toml; python3 results/plot.py)"
     lines = ["# bisac result tables\n",
@@ -329,13 +359,7 @@ def header_lines(meta, raw):
              f"{meta['trials']} trials, seed {meta['seed']}, "
              f"{raw.get('threads')} threads, wall time {raw.get('wall_time_s', 0):.1f} s "
              f"(+ ψ calibration {raw.get('calibration_wall_time_s', 0):.1f} s).\n"]
-    cal = raw.get("calibration") or {}
-    cal_iters = cal.get("iterations", [])
-    cal_iters = len(cal_iters) if isinstance(cal_iters, list) else cal_iters
-    lines.append(f"ψ used: {raw.get('psi_used'):.6g} ({raw.get('psi_source')})"
-                 + (f"; coverage {cal.get('coverage', math.nan):.4f} ± "
-                    f"{cal.get('coverage_se', math.nan):.4f} (target p), "
-                    f"{cal_iters} fixed-point iterations" if cal else "") + "\n")
+    lines.append(psi_line(raw) + "\n")
     lines.append("Every table is also written as CSV (full precision) and as a LaTeX booktabs "
                  "tabular under [tables/](tables/); see [README.md](README.md).\n")
     return lines
@@ -404,7 +428,7 @@ def main():
     fig5_crb_snr(summary, meta, figs)
     fig_rmse(summary, meta, figs)
     fig_outage(summary, meta, figs)
-    fig_coverage(summary, meta, raw.get("psi_used", math.nan), scen.get("confidence_p", 0.95),
+    fig_coverage(summary, meta, point_psi(summary, raw, "25"), scen.get("confidence_p", 0.95),
                  figs)
     done = {name for name, _ in FIGURES}
     sections = [(f"Per scheme, γc = {'off' if g == 'off' else g + ' dB'} (slots 2..N)",

@@ -24,7 +24,8 @@ TEST(CampaignTest, PaperCampaignIsTheLettersCampaign) {
   ASSERT_TRUE(LoadCampaignFile(BISAC_SOURCE_DIR "/montecarlo/campaigns/paper.toml", &c, &why)) << why;
   EXPECT_EQ(c.name, "paper");
   EXPECT_EQ(c.trials, 1000u);
-  EXPECT_TRUE(c.calibrate_psi);
+  EXPECT_EQ(c.psi_mode, PsiMode::kCalibratePerPoint);  // issue 12: psi at every gamma_c
+  EXPECT_EQ(c.ToJson()["psi"], "calibrate");
   std::vector<std::string> labels;
   for (const SchemeConfig& s : c.schemes) labels.push_back(s.Label());
   EXPECT_EQ(labels, SchemeLabels());
@@ -87,11 +88,51 @@ tx_power_dbm = [35.5]
   EXPECT_EQ(c.CalibrationSeed(), c.seed + 1);
 }
 
+// psi = "calibrate" (every point) and "calibrate_once" (the base) parse to
+// their modes and back; a calibrating campaign cannot also sweep psi.
+TEST(CampaignTest, PsiModes) {
+  Campaign c;
+  std::string why;
+  ASSERT_TRUE(ParseCampaign("psi = \"calibrate\"\n", "a.toml", &c, &why)) << why;
+  EXPECT_EQ(c.psi_mode, PsiMode::kCalibratePerPoint);
+  EXPECT_EQ(c.ToJson()["psi"], "calibrate");
+  ASSERT_TRUE(ParseCampaign("psi = \"calibrate_once\"\n", "b.toml", &c, &why)) << why;
+  EXPECT_EQ(c.psi_mode, PsiMode::kCalibrateOnce);
+  EXPECT_EQ(c.ToJson()["psi"], "calibrate_once");
+  EXPECT_TRUE(c.CalibratesPsi());
+  EXPECT_FALSE(ParseCampaign("psi = \"calibrate_once\"\n[sweep]\npsi = [1e-7, 2e-7]\n", "c.toml",
+                             &c, &why));
+  EXPECT_NE(why.find("c.toml:3: sweep.psi: cannot sweep psi with psi = \"calibrate_once\""),
+            std::string::npos) << why;
+  EXPECT_FALSE(ParseCampaign("psi = \"calibrate_each\"\n", "d.toml", &c, &why));
+  EXPECT_NE(why.find("d.toml:1: psi = \"calibrate_each\": must be a number >= 0, \"calibrate\""),
+            std::string::npos) << why;
+  EXPECT_NE(why.find("\"calibrate_once\""), std::string::npos) << why;
+}
+
+// Every shipped campaign says which psi mode it uses (issue 12): the paper
+// and consistency campaigns per point, the two that reproduce earlier
+// measurements (infeasible_policies, planners) once, smoke a number.
+TEST(CampaignTest, ShippedCampaignsPsiModes) {
+  const std::vector<std::pair<std::string, PsiMode>> want = {
+      {"paper", PsiMode::kCalibratePerPoint}, {"consistency", PsiMode::kCalibratePerPoint},
+      {"infeasible_policies", PsiMode::kCalibrateOnce}, {"planners", PsiMode::kCalibrateOnce},
+      {"smoke", PsiMode::kGiven}};
+  for (const auto& [name, mode] : want) {
+    Campaign c;
+    std::string why;
+    ASSERT_TRUE(LoadCampaignFile(BISAC_SOURCE_DIR "/montecarlo/campaigns/" + name + ".toml", &c, &why))
+        << why;
+    EXPECT_EQ(c.psi_mode, mode) << name;
+  }
+}
+
 TEST(CampaignTest, GivenPsiAndDefaults) {
   Campaign c;
   std::string why;
   ASSERT_TRUE(ParseCampaign("psi = 2.5e-7\n", "p.toml", &c, &why)) << why;
-  EXPECT_FALSE(c.calibrate_psi);
+  EXPECT_EQ(c.psi_mode, PsiMode::kGiven);
+  EXPECT_FALSE(c.CalibratesPsi());
   EXPECT_EQ(c.scenario.psi, 2.5e-7);
   EXPECT_EQ(c.schemes.size(), 5u);  // default: all five
   EXPECT_EQ(c.trials, 100u);
@@ -115,6 +156,7 @@ const BadCase kBad[] = {
     {"psi keyword", "psi = \"auto\"\n", 1, "psi"},
     {"psi twice", "psi = 2e-7\n[scenario]\npsi = 1e-7\n", 1, "psi"},
     {"psi calibrate with per_slot", "psi = \"calibrate\"\n[scenario]\nchannel_error_bound = \"per_slot\"\n", 1, "psi"},
+    {"psi calibrate_once with per_slot", "psi = \"calibrate_once\"\n[scenario]\nchannel_error_bound = \"per_slot\"\n", 1, "calibrate_once"},
     {"zero calibration trials", "psi = \"calibrate\"\ncalibration_trials = 0\n", 2, "calibration_trials"},
     {"empty scheme list", "schemes = []\n", 1, "schemes"},
     {"unknown scheme", "schemes = [\"maneuverable\",\n  \"bogus\"]\n", 2, "bogus"},

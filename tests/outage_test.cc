@@ -29,7 +29,7 @@ TEST_P(OutageTest, RobustOutageDoesNotExceedOneMinusP) {
   // standard error of about sqrt(0.05 0.95 / 8700) ~ 0.0023 times the design
   // effect of the within-trial correlation; the test allows 3 measured SE.
   const double gamma = GetParam();
-  const std::string text = "trials = 300\nseed = 303\npsi = \"calibrate\"\n"
+  const std::string text = "trials = 300\nseed = 303\npsi = \"calibrate_once\"\n"
                            "calibration_trials = 200\ncalibration_seed = 304\n"
                            "schemes = [\"maneuverable\", \"non_robust\"]\n[scenario]\n"
                            "snr_threshold_db = " + std::to_string(gamma) + "\n";

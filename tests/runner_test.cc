@@ -198,16 +198,17 @@ TEST(RunnerTest, SchemesShareTheTruthOfATrial) {
   }
 }
 
-TEST(RunnerTest, CalibratesPsiFirstWhenAsked) {
+TEST(RunnerTest, CalibratesPsiOnceFirstWhenAsked) {
   Campaign c;
   std::string why;
-  ASSERT_TRUE(ParseCampaign("trials = 4\npsi = \"calibrate\"\ncalibration_trials = 20\n"
+  ASSERT_TRUE(ParseCampaign("trials = 4\npsi = \"calibrate_once\"\ncalibration_trials = 20\n"
                             "schemes = [\"maneuverable\"]\n[scenario]\nnum_slots = 6\n",
                             "cal.toml", &c, &why))
       << why;
   CampaignSummary s;
   ASSERT_EQ(RunCampaign(c, RunOptions{}, &s, &why), RunStatus::kOk) << why;
   ASSERT_TRUE(s.calibration.has_value());
+  EXPECT_TRUE(s.point_calibrations.empty());
   EXPECT_EQ(s.psi, s.calibration->psi);
   EXPECT_EQ(s.points[0].scenario.psi, s.calibration->psi);
   EXPECT_EQ(s.calibration->seed, c.seed + 1);  // scored out of sample
@@ -215,6 +216,47 @@ TEST(RunnerTest, CalibratesPsiFirstWhenAsked) {
   const nlohmann::json meta = MetaJson(s);
   EXPECT_EQ(meta["psi_source"], "calibrated");
   EXPECT_EQ(meta["calibration"]["psi"], s.psi);
+  EXPECT_EQ(meta["points"][0]["psi"], s.psi);
+  EXPECT_TRUE(meta["points"][0]["calibration"].is_null());
+}
+
+// psi = "calibrate" (issue 12): one calibration per point, with the same
+// seed and trials as "calibrate_once"; a campaign of one point (the base
+// scenario) therefore gets the "calibrate_once" psi to the bit.
+TEST(RunnerTest, CalibratesPsiAtEveryPointWhenAsked) {
+  const std::string text =
+      "trials = 4\npsi = \"calibrate\"\ncalibration_trials = 20\nschemes = [\"maneuverable\"]\n"
+      "[scenario]\nnum_slots = 6\n";
+  Campaign per_point, once;
+  std::string why;
+  ASSERT_TRUE(ParseCampaign(text, "cal.toml", &per_point, &why)) << why;
+  ASSERT_TRUE(ParseCampaign(std::string(text).replace(text.find("\"calibrate\""), 11,
+                                                      "\"calibrate_once\""),
+                            "cal.toml", &once, &why))
+      << why;
+  CampaignSummary s, o;
+  ASSERT_EQ(RunCampaign(per_point, RunOptions{}, &s, &why), RunStatus::kOk) << why;
+  ASSERT_EQ(RunCampaign(once, RunOptions{}, &o, &why), RunStatus::kOk) << why;
+  EXPECT_FALSE(s.calibration.has_value());
+  ASSERT_EQ(s.point_calibrations.size(), 1u);
+  EXPECT_EQ(s.point_calibrations[0].seed, per_point.seed + 1);
+  EXPECT_EQ(s.points[0].scenario.psi, s.point_calibrations[0].psi);
+  EXPECT_EQ(s.points[0].scenario.psi, o.calibration->psi);
+  EXPECT_EQ(s.psi, o.psi);  // one point: its psi is the campaign's
+  const nlohmann::json meta = MetaJson(s);
+  EXPECT_EQ(meta["psi_source"], "calibrated");
+  EXPECT_TRUE(meta["calibration"].is_null());
+  EXPECT_EQ(meta["points"][0]["psi"], s.psi);
+  EXPECT_EQ(meta["points"][0]["calibration"]["psi"], s.psi);
+  EXPECT_EQ(meta["points"][0]["calibration"]["iterations"].size(),
+            s.point_calibrations[0].iterations.size());
+  // summary.csv: the psi_used column, last, the same on every row.
+  const std::vector<std::string> lines = bisac::testing::Lines(SummaryCsv(s));
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_EQ(lines[0].substr(lines[0].rfind(',') + 1), "psi_used");
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    EXPECT_EQ(std::stod(lines[i].substr(lines[i].rfind(',') + 1)), s.psi) << lines[i];
+  }
 }
 
 TEST(RunnerTest, InvalidOptionsAreRejected) {
