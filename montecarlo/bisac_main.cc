@@ -379,6 +379,7 @@ int main(int argc, char** argv) {
       return kRuntimeError;
     }
     if (!bisac::RemoveCheckpoint(checkpoint_path, &why)) std::cerr << "bisac run: warning: " << why << "\n";
+    for (const std::string& w : bisac::PsiCalibrationWarnings(summary)) std::cerr << "bisac run: warning: " << w << "\n";
     if (!run_quiet) {
       std::cerr << fmt::format("bisac run: {}: {} point(s) x {} scheme(s) x {} trials, {}, "
                                "{:.1f} s; wrote {}/summary.csv, timing.csv, trajectories.csv, meta.json\n",

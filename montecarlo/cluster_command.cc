@@ -112,6 +112,7 @@ int MergeCommand(const std::vector<std::string>& inputs, const std::string& out_
   }
   const std::string dir = out_dir.empty() ? summary.campaign.output_dir : out_dir;
   if (!WriteCampaignOutputs(dir, summary, &why)) return Failure("merge", why);
+  for (const std::string& w : PsiCalibrationWarnings(summary)) std::cerr << "bisac merge: warning: " << w << "\n";
   if (!quiet) {
     std::cerr << fmt::format("bisac merge: {}: {} shard file(s), {} point(s) x {} scheme(s) x {} "
                              "trials, {}; wrote {}/summary.csv, timing.csv, "

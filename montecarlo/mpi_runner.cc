@@ -200,6 +200,7 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
     } else if (!options.checkpoint.path.empty() && !RemoveCheckpoint(options.checkpoint.path, &why)) {
       std::cerr << "bisac run: warning: " << why << "\n";
     }
+    for (const std::string& w : PsiCalibrationWarnings(summary)) std::cerr << "bisac run: warning: " << w << "\n";
     if (code == 0 && !quiet) {
       std::cerr << fmt::format("bisac run: {}: {} point(s) x {} scheme(s) x {} trials over {} MPI "
                                "rank(s) x {} thread(s), {}, {:.1f} s; wrote "

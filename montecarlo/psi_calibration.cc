@@ -14,6 +14,26 @@ namespace {
 
 Histogram RatioHistogram() { return Histogram::Log10(1e-16, 1.0, 0.0005); }
 
+// The next psi of the fixed-point search for q(psi) = psi: psi <- q(psi)
+// while every q has fallen on one side of its psi (the plain iteration, which
+// converges monotonically where |q'| < 1); once q has fallen above one psi
+// and below another, the two bracket the fixed point and the search bisects
+// the bracket (where the robust constraint binds, q' is about -1 or steeper
+// and the plain iteration can settle into a 2-cycle that never meets the
+// tolerance).
+class FixedPointStep {
+ public:
+  double Next(double psi, double q) {
+    (q > psi ? below_ : above_) = psi;  // the latest psi with q above / below it
+    if (std::isnan(below_) || std::isnan(above_)) return q;
+    return 0.5 * (below_ + above_);
+  }
+
+ private:
+  double below_ = std::numeric_limits<double>::quiet_NaN();  // q(below_) > below_
+  double above_ = std::numeric_limits<double>::quiet_NaN();  // q(above_) < above_
+};
+
 struct CalibrationTrial {
   std::vector<double> ratio;  // |dh| / |M[n|n-1]|_F, slots 2..N
   int covered = 0;            // slots with |dh| <= eps
@@ -53,6 +73,8 @@ nlohmann::json PsiCalibration::ToJson() const {
           {"slots_per_iteration", slots},
           {"seed", seed},
           {"rel_tolerance", rel_tolerance},
+          {"update", "psi <- quantile until the quantile has fallen above one psi and below "
+                     "another, then bisection of that bracket"},
           {"quantile_histogram", histogram},
           {"iterations", its}};
 }
@@ -111,6 +133,7 @@ RunStatus CalibratePsi(const Scenario& scenario_in, const PsiCalibrationOptions&
 
   const SchemeConfig scheme{"maneuverable"};
   double psi = scenario.psi;
+  FixedPointStep step;
   for (int k = 0; k < opt.max_iterations; ++k) {
     scenario.psi = psi;
     const Episode episode(scenario, scheme);
@@ -159,7 +182,7 @@ RunStatus CalibratePsi(const Scenario& scenario_in, const PsiCalibrationOptions&
       break;
     }
     if (!std::isfinite(it.quantile)) break;  // ratio out of the histogram range
-    psi = it.quantile;
+    psi = step.Next(psi, it.quantile);
   }
   *out = std::move(result);
   return RunStatus::kOk;

@@ -7,7 +7,15 @@
 //
 //   run `trials` episodes with psi_k; q_k = p-quantile of r over their slots;
 //   stop when |q_k - psi_k| < tol psi_k (tol = 1 %): the result is psi_k, the
-//   value the episodes were run with; otherwise psi_{k+1} = q_k.
+//   value the episodes were run with; otherwise psi_{k+1} = q_k, until two
+//   iterates bracket the fixed point (q_i > psi_i and q_j < psi_j): from then
+//   on psi_{k+1} is the midpoint of the bracket, which is narrowed to the
+//   half whose ends still straddle it (bisection). Where the robust
+//   constraint binds (gamma_c >= 35 dB by default) the map slopes at about -1
+//   or steeper, and the plain iteration can settle into a 2-cycle (measured:
+//   2.24e-7 <-> 3.83e-7 at 40 dB, 12 slots, 100 trials) that never meets the
+//   tolerance; where q moves psi one way only (the base scenario, 25 dB) the
+//   search is the plain iteration, step for step.
 //
 // The reported coverage is P(|dh| <= eps) on the slots of the final run (eps
 // = psi_k |M|_F as the episodes used it), with its standard error clustered by

@@ -142,6 +142,28 @@ std::string PsiText(const CampaignSummary& s) {
   return fmt::format("psi {:.6g}..{:.6g} over {} points ({})", lo, hi, s.points.size(), how);
 }
 
+std::vector<std::string> PsiCalibrationWarnings(const CampaignSummary& s) {
+  std::vector<std::string> out;
+  auto check = [&](const PsiCalibration& c, const std::string& where) {
+    if (c.converged) return;
+    const PsiIteration last = c.iterations.empty() ? PsiIteration{} : c.iterations.back();
+    out.push_back(fmt::format(
+        "psi calibration {} did not converge in {} iteration(s): psi {:.6g} (the last iterate), "
+        "its quantile {:.6g}, coverage {:.4f} +- {:.4f} against p = {} (meta.json has every "
+        "iteration)",
+        where, c.iterations.size(), c.psi, last.quantile, c.coverage, c.coverage_se, c.p));
+  };
+  if (s.calibration) check(*s.calibration, "on the base scenario");
+  for (std::size_t i = 0; i < s.point_calibrations.size() && i < s.points.size(); ++i) {
+    std::string at;
+    for (std::size_t k = 0; k < s.sweep_keys.size(); ++k) {
+      at += fmt::format("{}{} = {}", k ? ", " : "", s.sweep_keys[k], s.points[i].values[k]);
+    }
+    check(s.point_calibrations[i], fmt::format("at point {} ({})", i + 1, at.empty() ? "base" : at));
+  }
+  return out;
+}
+
 nlohmann::json MetaJson(const CampaignSummary& s) {
   nlohmann::json j;
   j["campaign"] = s.campaign.ToJson();

@@ -16,6 +16,7 @@
 #define BISAC_MONTECARLO_SUMMARY_WRITER_H_
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +35,11 @@ nlohmann::json MetaJson(const CampaignSummary& s);
 // How the run's psi reads in one-line messages: "psi 3.317e-07 (calibrated
 // once)", "psi 3.1e-07..4.4e-07 over 7 points (calibrated at every point)".
 std::string PsiText(const CampaignSummary& s);
+
+// One line for every calibration that did not converge (its psi is the last
+// iterate's, and its coverage may be far from p): "psi calibration at
+// snr_threshold_db = 40 did not converge in 20 iterations (...)".
+std::vector<std::string> PsiCalibrationWarnings(const CampaignSummary& s);
 
 // Creates `dir` (and parents) and writes every file atomically: each is
 // written to a temporary name and renamed. False with *why on failure.

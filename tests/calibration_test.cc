@@ -1,17 +1,26 @@
 // psi calibration (SPEC section 3): the fixed point covers |dh| in a fraction
 // p of the slots it is measured on, within Monte Carlo error; it also does so
-// out of sample; the command line gives the same numbers.
+// out of sample; the command line gives the same numbers. psi per sweep point
+// (issue 12, SPEC section 3 "psi belongs to an operating point"): each
+// point's psi is the fixed point of the map at that point's own scenario, and
+// psi = "calibrate_once" runs exactly what a campaign given that psi runs.
 #include "montecarlo/psi_calibration.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <vector>
+
+#include <fmt/format.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "bisac_process.h"
 #include "core/episode.h"
+#include "montecarlo/runner.h"
 #include "montecarlo/statistics.h"
+#include "montecarlo/summary_writer.h"
 
 namespace bisac {
 namespace {
@@ -130,6 +139,186 @@ TEST(CalibrationTest, BadArgumentsAreUsageErrors) {
   std::string why;
   EXPECT_EQ(CalibratePsi(per_slot, PsiCalibrationOptions{}, &c, &why), RunStatus::kInvalid);
   EXPECT_NE(why.find("per_slot"), std::string::npos);
+}
+
+// --- psi per sweep point (issue 12) ---
+
+// Two infeasibility policies x two gamma_c. At 25 dB the robust SNR
+// constraint never binds on these episodes (checked below), at 38 dB it does
+// (the approach from the start position, SPEC section 3).
+constexpr const char* kPerPointCampaign = R"(trials = 1
+seed = 21
+psi = "calibrate"
+calibration_trials = 100
+schemes = ["maneuverable"]
+[scenario]
+num_slots = 12
+[sweep]
+infeasible_policy = ["least_violation", "nominal"]
+snr_threshold_db = [25, 38]
+)";
+
+// Error budget of a fixed point: the calibration stops when its histogram
+// quantile is within rel_tolerance (1 %) of psi, and that quantile is the
+// order statistic to within half a bin (0.00025 decade, 0.058 %); the map is
+// deterministic (common random numbers), so nothing else enters.
+const double kFixedPointBound = 0.01 + (std::pow(10.0, 0.00025) - 1.0);
+
+struct MapValue {
+  double quantile = 0.0;     // exact p order statistic of |dh| / |M[n|n-1]|_F
+  double coverage = 0.0;     // mean over trials of the covered share of slots
+  bool all_feasible = true;  // no slot of any episode was infeasible
+};
+
+// One step of the section-3 map at scenario `s` (run with s.psi), computed
+// apart from CalibratePsi: the same episodes (trials 0..n-1 of `seed`), the
+// order statistic ceil(p n) of the sorted ratios (no histogram).
+MapValue SectionThreeMap(const Scenario& s, std::uint64_t seed, std::uint64_t trials, double p) {
+  const Episode episode(s, SchemeConfig{"maneuverable"});
+  std::vector<double> ratios;
+  MapValue out;
+  RunningMean coverage;
+  for (std::uint64_t t = 0; t < trials; ++t) {
+    int covered = 0, slots = 0;
+    for (const SlotRecord& r : episode.Run(seed, t)) {
+      if (r.slot < 2) continue;
+      ++slots;
+      ratios.push_back(r.dh_norm / r.m_pred.norm());
+      if (r.dh_norm <= r.eps) ++covered;
+      out.all_feasible = out.all_feasible && r.feasible;
+    }
+    coverage.Add(static_cast<double>(covered) / slots);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  const auto k = static_cast<std::size_t>(std::ceil(p * static_cast<double>(ratios.size()))) - 1;
+  out.quantile = ratios.at(k);
+  out.coverage = coverage.Mean();
+  return out;
+}
+
+TEST(CalibrationTest, EveryPointsPsiIsTheFixedPointAtItsOwnScenario) {
+  Campaign c;
+  std::string why;
+  ASSERT_TRUE(ParseCampaign(kPerPointCampaign, "per_point.toml", &c, &why)) << why;
+  PreparedCampaign pc;
+  ASSERT_EQ(PrepareCampaign(c, RunOptions{}, nullptr, &pc, &why), RunStatus::kOk) << why;
+  ASSERT_EQ(pc.points.size(), 4u);
+  ASSERT_EQ(pc.summary.point_calibrations.size(), 4u);
+  const double bound = kFixedPointBound;
+  std::vector<double> psi;
+  for (std::size_t i = 0; i < pc.points.size(); ++i) {
+    const PsiCalibration& cal = pc.summary.point_calibrations[i];
+    const Scenario& s = pc.points[i].scenario;
+    SCOPED_TRACE(fmt::format("point {}: {}", i, fmt::join(pc.points[i].values, ", ")));
+    ASSERT_TRUE(cal.converged);
+    EXPECT_EQ(s.psi, cal.psi);
+    EXPECT_EQ(cal.seed, c.CalibrationSeed());
+    EXPECT_EQ(cal.trials, 100u);
+    const MapValue m = SectionThreeMap(s, cal.seed, cal.trials, cal.p);
+    std::cout << fmt::format("  {}: psi {:.6g} ({} iterations), map -> {:.6g}, coverage {:.4f}\n",
+                             fmt::join(pc.points[i].values, ", "), cal.psi, cal.iterations.size(),
+                             m.quantile, m.coverage);
+    EXPECT_LT(std::abs(m.quantile - cal.psi), bound * cal.psi);
+    // The coverage the calibration reports is that of its own slots at psi.
+    EXPECT_NEAR(m.coverage, cal.coverage, 1e-12);
+    psi.push_back(cal.psi);
+  }
+  // Points: 0 (least_violation, 25), 1 (least_violation, 38), 2 (nominal, 25),
+  // 3 (nominal, 38). At 25 dB no slot is infeasible, so the policy never acts
+  // and the two policies run the same episodes: the same psi, to the bit, and
+  // the psi calibrate_once finds on the base (also 25 dB, same seed).
+  Scenario at25 = pc.points[0].scenario;
+  EXPECT_TRUE(SectionThreeMap(at25, c.CalibrationSeed(), 100, 0.95).all_feasible);
+  EXPECT_EQ(psi[0], psi[2]);
+  PsiCalibrationOptions o;
+  o.trials = 100;
+  o.seed = c.CalibrationSeed();
+  PsiCalibration base;
+  ASSERT_EQ(CalibratePsi(c.scenario, o, &base, &why), RunStatus::kOk) << why;
+  EXPECT_EQ(psi[0], base.psi);
+  // At 38 dB the constraint binds: the 25 dB psi is not a fixed point there
+  // (the map moves it by more than the bound), and the point's own psi differs
+  // from it; the policy then changes the trajectories, hence psi.
+  Scenario at38 = pc.points[1].scenario;
+  at38.psi = psi[0];
+  const MapValue moved = SectionThreeMap(at38, c.CalibrationSeed(), 100, 0.95);
+  EXPECT_FALSE(moved.all_feasible);
+  EXPECT_GT(std::abs(moved.quantile - psi[0]), bound * psi[0]);
+  EXPECT_GT(std::abs(psi[1] - psi[0]), bound * psi[0]);
+  EXPECT_NE(psi[1], psi[3]);
+}
+
+// Where the robust constraint binds hard (40 dB, least_violation, 12 slots,
+// 100 trials of seed 4) the plain iteration psi <- q(psi) settled into the
+// 2-cycle 2.24e-7 <-> 3.83e-7 (coverage 0.99 / 0.75) and never converged;
+// once two iterates bracket the fixed point the search bisects, and ends at
+// a psi that is its own fixed point within the error budget above.
+TEST(CalibrationTest, WhereThePlainIterationCyclesTheBracketConverges) {
+  Scenario s;
+  s.num_slots = 12;
+  s.snr_threshold_db = 40.0;
+  s.infeasible_policy = InfeasiblePolicy::kLeastViolation;
+  PsiCalibrationOptions o;
+  o.trials = 100;
+  o.seed = 4;
+  PsiCalibration c;
+  std::string why;
+  ASSERT_EQ(CalibratePsi(s, o, &c, &why), RunStatus::kOk) << why;
+  for (const PsiIteration& it : c.iterations) {
+    std::cout << "    psi_in " << it.psi_in << " -> quantile " << it.quantile << "\n";
+  }
+  ASSERT_TRUE(c.converged);
+  bool above = false, below = false;
+  for (const PsiIteration& it : c.iterations) {
+    above = above || it.quantile > it.psi_in;
+    below = below || it.quantile < it.psi_in;
+  }
+  EXPECT_TRUE(above && below) << "no bracket: the plain iteration alone converged here";
+  s.psi = c.psi;
+  const MapValue m = SectionThreeMap(s, o.seed, o.trials, o.p);
+  EXPECT_LT(std::abs(m.quantile - c.psi), kFixedPointBound * c.psi);
+  EXPECT_NEAR(m.coverage, c.coverage, 1e-12);
+}
+
+// psi = "calibrate_once" runs what a campaign given the base calibration's
+// psi runs: the same summary.csv to the byte (the psi_used column included).
+// The reference psi comes from CalibratePsi on the base scenario with the
+// campaign's calibration seed and trials, not from the campaign machinery.
+TEST(CalibrationTest, CalibrateOnceRunsTheGivenPsiCampaign) {
+  const std::string body = R"(trials = 64
+seed = 4
+calibration_trials = 60
+schemes = ["maneuverable", "static"]
+[scenario]
+num_slots = 8
+[sweep]
+snr_threshold_db = [25, 38]
+)";
+  Campaign once, given, per_point;
+  std::string why;
+  ASSERT_TRUE(ParseCampaign("psi = \"calibrate_once\"\n" + body, "once.toml", &once, &why)) << why;
+  PsiCalibrationOptions o;
+  o.trials = 60;
+  o.seed = 5;  // seed + 1
+  PsiCalibration ref;
+  ASSERT_EQ(CalibratePsi(once.scenario, o, &ref, &why), RunStatus::kOk) << why;
+  ASSERT_TRUE(ParseCampaign(fmt::format("psi = {:.17g}\n", ref.psi) + body, "given.toml", &given,
+                            &why))
+      << why;
+  ASSERT_TRUE(ParseCampaign("psi = \"calibrate\"\n" + body, "per_point.toml", &per_point, &why))
+      << why;
+  CampaignSummary a, b, p;
+  ASSERT_EQ(RunCampaign(once, RunOptions{}, &a, &why), RunStatus::kOk) << why;
+  ASSERT_EQ(RunCampaign(given, RunOptions{}, &b, &why), RunStatus::kOk) << why;
+  ASSERT_EQ(RunCampaign(per_point, RunOptions{}, &p, &why), RunStatus::kOk) << why;
+  EXPECT_EQ(a.psi, ref.psi);
+  EXPECT_EQ(SummaryCsv(a), SummaryCsv(b));
+  EXPECT_EQ(PerTrialCsv(a), PerTrialCsv(b));
+  // Per point, the 25 dB point gets the same psi (same seed and trials, the
+  // base is that point) and the 38 dB point its own: its rows differ.
+  EXPECT_EQ(p.points[0].scenario.psi, ref.psi);
+  EXPECT_NE(p.points[1].scenario.psi, ref.psi);
+  EXPECT_NE(SummaryCsv(p), SummaryCsv(a));
 }
 
 }  // namespace

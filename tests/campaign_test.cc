@@ -105,7 +105,7 @@ TEST(CampaignTest, PsiModes) {
   EXPECT_NE(why.find("c.toml:3: sweep.psi: cannot sweep psi with psi = \"calibrate_once\""),
             std::string::npos) << why;
   EXPECT_FALSE(ParseCampaign("psi = \"calibrate_each\"\n", "d.toml", &c, &why));
-  EXPECT_NE(why.find("d.toml:1: psi = \"calibrate_each\": must be a number >= 0, \"calibrate\""),
+  EXPECT_NE(why.find("d.toml:1: psi = 'calibrate_each': must be a number >= 0, \"calibrate\""),
             std::string::npos) << why;
   EXPECT_NE(why.find("\"calibrate_once\""), std::string::npos) << why;
 }

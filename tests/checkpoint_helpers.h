@@ -29,7 +29,8 @@ num_slots = 5
 snr_threshold_db = ["off", 25]
 )";
 
-// The same with psi = "calibrate" (a small calibration) and per-trial rows.
+// The same with psi = "calibrate" (a small calibration at each of two points
+// whose psi differ: the robust constraint binds at 38 dB) and per-trial rows.
 inline const char* const kResumableCalibrated = R"(name = "resumable_cal"
 trials = 192
 seed = 5
@@ -39,6 +40,22 @@ per_trial = true
 schemes = ["maneuverable"]
 [scenario]
 num_slots = 5
+[sweep]
+snr_threshold_db = [25, 38]
+)";
+
+// The same with psi = "calibrate_once".
+inline const char* const kResumableCalibratedOnce = R"(name = "resumable_cal_once"
+trials = 192
+seed = 5
+psi = "calibrate_once"
+calibration_trials = 24
+per_trial = true
+schemes = ["maneuverable"]
+[scenario]
+num_slots = 5
+[sweep]
+snr_threshold_db = [25, 38]
 )";
 
 inline const char* const kCheckpointName = "checkpoint.bisackpt";

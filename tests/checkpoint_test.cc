@@ -9,6 +9,7 @@
 #include <signal.h>
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -116,6 +117,27 @@ class CheckpointRefusalTest : public ::testing::Test {
     EXPECT_TRUE(FolderSnapshot(out_) == before) << "the folder changed";
   }
 
+  // Rewrites the checkpoint, validly (checksum and all), with its header
+  // changed by `edit`.
+  void RewriteCheckpoint(const std::function<void(ShardHeader*)>& edit) {
+    ShardReader reader;
+    std::string why, payload;
+    ASSERT_TRUE(reader.Open(checkpoint_, &why, kCheckpointMagic)) << why;
+    ShardHeader h = reader.header();
+    edit(&h);
+    std::vector<std::string> records;
+    nlohmann::json timing;
+    for (char tag; (tag = reader.Next(&payload, &why)) != 'E';) {
+      ASSERT_NE(tag, 0) << why;
+      if (tag == 'B') records.push_back(payload);
+      if (tag == 'T') timing = nlohmann::json::parse(payload);
+    }
+    ShardWriter writer;
+    ASSERT_TRUE(writer.Open(checkpoint_, h, &why, kCheckpointMagic)) << why;
+    for (const std::string& r : records) ASSERT_TRUE(writer.AddEncoded(r, &why)) << why;
+    ASSERT_TRUE(writer.Close(timing, &why)) << why;
+  }
+
   // The campaign file with one line replaced (same name: same campaign).
   std::string Variant(const std::string& from, const std::string& to) {
     std::string text = kResumable;
@@ -150,6 +172,8 @@ TEST_F(CheckpointRefusalTest, AnotherTrialCount) {
 TEST_F(CheckpointRefusalTest, AnotherPsi) {
   ExpectRefused(Variant("psi = 3e-7", "psi = 4e-7"), {}, "psi 3e-07 in the checkpoint, 4e-07 here");
   ExpectRefused(Variant("psi = 3e-7", "psi = \"calibrate\""), {}, "psi 3e-07 in the checkpoint, calibrate here");
+  ExpectRefused(Variant("psi = 3e-7", "psi = \"calibrate_once\""), {},
+                "psi 3e-07 in the checkpoint, calibrate_once here");
 }
 
 TEST_F(CheckpointRefusalTest, AnotherScenario) {
@@ -166,25 +190,33 @@ TEST_F(CheckpointRefusalTest, AnotherCampaign) {
 // The checkpoint rewritten, validly (checksum and all), as another bisac
 // version would have written it.
 TEST_F(CheckpointRefusalTest, AnotherBisacVersion) {
-  ShardReader reader;
-  std::string why, payload;
-  ASSERT_TRUE(reader.Open(checkpoint_, &why, kCheckpointMagic)) << why;
-  ShardHeader h = reader.header();
-  h.bisac_version = "0.0.1-elsewhere";
-  std::vector<std::string> records;
-  nlohmann::json timing;
-  for (char tag; (tag = reader.Next(&payload, &why)) != 'E';) {
-    ASSERT_NE(tag, 0) << why;
-    if (tag == 'B') records.push_back(payload);
-    if (tag == 'T') timing = nlohmann::json::parse(payload);
-  }
-  {
-    ShardWriter writer;
-    ASSERT_TRUE(writer.Open(checkpoint_, h, &why, kCheckpointMagic)) << why;
-    for (const std::string& r : records) ASSERT_TRUE(writer.AddEncoded(r, &why)) << why;
-    ASSERT_TRUE(writer.Close(timing, &why)) << why;
-  }
+  RewriteCheckpoint([](ShardHeader* h) { h->bisac_version = "0.0.1-elsewhere"; });
   ExpectRefused(file_, {}, "bisac version 0.0.1-elsewhere (commit ");
+}
+
+// A checkpoint of format 1 ("BISACCK1": one psi for the campaign, before
+// issue 12) is refused as such, not as damaged.
+TEST_F(CheckpointRefusalTest, AFormatOneCheckpoint) {
+  std::string bytes = ReadText(checkpoint_);
+  ASSERT_EQ(bytes.substr(0, 8), "BISACCK2");
+  bytes[7] = '1';
+  WriteText(checkpoint_, bytes);
+  ExpectRefused(file_, {}, "format BISACCK1 was written by an older or newer bisac; this build reads "
+                           "BISACCK2 (format 2 and later keep every sweep point's psi)");
+  const auto r = RunBisac({"run", file_, "--out", out_, "--quiet", "--resume"}, dir_.path());
+  EXPECT_EQ(r.err.find("damaged"), std::string::npos) << r.err;
+}
+
+// Every point's psi is in the campaign hash: a checkpoint whose stored psi
+// of one point was changed (checksum redone) is refused as corrupt.
+TEST_F(CheckpointRefusalTest, AChangedPointPsi) {
+  RewriteCheckpoint([](ShardHeader* h) {
+    ASSERT_EQ(h->point_psi.size(), 2u);
+    EXPECT_EQ(h->point_psi[0], 3e-7);
+    EXPECT_EQ(h->point_psi[1], 3e-7);
+    h->point_psi[1] = 4e-7;
+  });
+  ExpectRefused(file_, {}, "for this run with the stored psi: the checkpoint is corrupt");
 }
 
 TEST_F(CheckpointRefusalTest, ATruncatedCheckpoint) {

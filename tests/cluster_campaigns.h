@@ -18,7 +18,9 @@ num_slots = 6
 snr_threshold_db = ["off", 35]
 )";
 
-// psi = "calibrate" and per-trial rows: every shard or rank calibrates the same psi.
+// psi = "calibrate" (issue 12: psi at every point; at 38 dB the robust
+// constraint binds and the point's psi differs from the 25 dB one) and
+// per-trial rows: every shard or rank calibrates the same psi at each point.
 inline constexpr const char* kClusterCalibrated = R"(name = "calibrated"
 trials = 150
 seed = 9
@@ -28,6 +30,22 @@ schemes = ["static", "maneuverable", "non_robust"]
 per_trial = true
 [scenario]
 num_slots = 5
+[sweep]
+snr_threshold_db = [25, 38]
+)";
+
+// The same with psi = "calibrate_once" (one psi, on the base scenario).
+inline constexpr const char* kClusterCalibratedOnce = R"(name = "calibrated_once"
+trials = 150
+seed = 9
+psi = "calibrate_once"
+calibration_trials = 30
+schemes = ["static", "maneuverable", "non_robust"]
+per_trial = true
+[scenario]
+num_slots = 5
+[sweep]
+snr_threshold_db = [25, 38]
 )";
 
 }  // namespace bisac::testing

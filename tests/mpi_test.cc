@@ -64,6 +64,8 @@ TEST(MpiTest, TwoAndThreeRanksWriteTheOneProcessSummary) {
   }
 }
 
+// psi = "calibrate" (issue 12): every rank calibrates every point (psi
+// differs between the two), to the one-process bytes.
 TEST(MpiTest, CalibratedPsiAndPerTrialRowsUnderTwoRanks) {
   ScratchDir dir("mpi_cal");
   const std::string file = dir / "cal.toml";
@@ -77,6 +79,14 @@ TEST(MpiTest, CalibratedPsiAndPerTrialRowsUnderTwoRanks) {
       << err;
   EXPECT_EQ(ReadText(dir / "m/summary.csv"), ReadText(dir / "one/summary.csv"));
   EXPECT_EQ(ReadText(dir / "m/trials.csv"), ReadText(dir / "one/trials.csv"));
+  const nlohmann::json one = nlohmann::json::parse(ReadText(dir / "one/meta.json"));
+  const nlohmann::json m = nlohmann::json::parse(ReadText(dir / "m/meta.json"));
+  ASSERT_EQ(m["points"].size(), 2u);
+  EXPECT_NE(one["points"][0]["psi"], one["points"][1]["psi"]);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(m["points"][k]["psi"], one["points"][k]["psi"]) << k;
+    EXPECT_EQ(m["points"][k]["calibration"], one["points"][k]["calibration"]) << k;
+  }
 }
 
 // Checkpoints (issue 15): rank 0 keeps the checkpoint of `bisac run`. Killed

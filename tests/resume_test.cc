@@ -178,40 +178,48 @@ TEST(ResumeTest, AShardResumesAndTheMergeGivesTheOneProcessBytes) {
             DropColumn(ReadText(dir / "one/trajectories.csv"), "solve_us"));
 }
 
+// psi = "calibrate" (every point's psi and calibration, issue 12) and
+// "calibrate_once" are stored by the first checkpoint and reused on resume.
 TEST(ResumeTest, ACalibratedPsiIsStoredInTheCheckpointAndNotRecomputed) {
-  ScratchDir dir("resume_cal");
-  const std::string file = dir / "resumable_cal.toml";
-  WriteText(file, kResumableCalibrated);
-  const auto ref = RunBisac({"run", file, "--out", dir / "ref", "--quiet"}, dir.path());
-  ASSERT_EQ(ref.status, 0) << ref.err;
-  const std::vector<std::string> cmd = {"run", file, "--out", dir / "out", "--quiet",
-                                        "--checkpoint-every", "0.000001"};
-  // Write 1 keeps the calibration (no trial yet), write 2 the first block;
-  // killed in write 3.
-  const RunResult k = KilledInCheckpointWrite(3, cmd, dir.path());
-  ASSERT_EQ(k.status, 128 + SIGKILL) << k.err;
-  std::vector<std::string> resume = cmd;
-  resume.push_back("--resume");
-  const auto r = RunBisac(resume, dir.path());
-  ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(RecoveredTrials(r.err), 64) << r.err;
-  EXPECT_NE(r.err.find("as calibrated and stored (not recomputed)"), std::string::npos) << r.err;
-  ExpectSameOutputs(ReadOutputs(dir / "ref", false), ReadOutputs(dir / "out", false));
-  const auto meta = nlohmann::json::parse(ReadText(dir / "out/meta.json"));
-  EXPECT_EQ(meta["psi_source"], "calibrated");
+  for (const char* text : {kResumableCalibrated, kResumableCalibratedOnce}) {
+    const bool per_point = std::string(text).find("\"calibrate\"") != std::string::npos;
+    SCOPED_TRACE(per_point ? "calibrate" : "calibrate_once");
+    ScratchDir dir(per_point ? "resume_cal" : "resume_cal_once");
+    const std::string file = dir / "resumable_cal.toml";
+    WriteText(file, text);
+    const auto ref = RunBisac({"run", file, "--out", dir / "ref", "--quiet"}, dir.path());
+    ASSERT_EQ(ref.status, 0) << ref.err;
+    const std::vector<std::string> cmd = {"run", file, "--out", dir / "out", "--quiet",
+                                          "--checkpoint-every", "0.000001"};
+    // Write 1 keeps the calibrations (no trial yet), write 2 the first
+    // block; killed in write 3.
+    const RunResult k = KilledInCheckpointWrite(3, cmd, dir.path());
+    ASSERT_EQ(k.status, 128 + SIGKILL) << k.err;
+    std::vector<std::string> resume = cmd;
+    resume.push_back("--resume");
+    const auto r = RunBisac(resume, dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(RecoveredTrials(r.err), 64) << r.err;
+    EXPECT_NE(r.err.find("as calibrated and stored (not recomputed)"), std::string::npos) << r.err;
+    ExpectSameOutputs(ReadOutputs(dir / "ref", false), ReadOutputs(dir / "out", false));
+    const auto meta = nlohmann::json::parse(ReadText(dir / "out/meta.json"));
+    EXPECT_EQ(meta["psi_source"], "calibrated");
+    ASSERT_EQ(meta["points"].size(), 2u);
+    EXPECT_EQ(meta["points"][0]["psi"] != meta["points"][1]["psi"], per_point);
 
-  // Killed in write 1 (the calibration is all it would keep): nothing is
-  // kept, and the resume calibrates afresh, to the same bits.
-  const RunResult k1 = KilledInCheckpointWrite(1, cmd, dir.path());
-  ASSERT_EQ(k1.status, 128 + SIGKILL) << k1.err;
-  const auto r1 = RunBisac(resume, dir.path());
-  ASSERT_EQ(r1.status, 0) << r1.err;
-  EXPECT_NE(r1.err.find("no checkpoint at"), std::string::npos) << r1.err;
-  ExpectSameOutputs(ReadOutputs(dir / "ref", false), ReadOutputs(dir / "out", false));
+    // Killed in write 1 (the calibration is all it would keep): nothing is
+    // kept, and the resume calibrates afresh, to the same bits.
+    const RunResult k1 = KilledInCheckpointWrite(1, cmd, dir.path());
+    ASSERT_EQ(k1.status, 128 + SIGKILL) << k1.err;
+    const auto r1 = RunBisac(resume, dir.path());
+    ASSERT_EQ(r1.status, 0) << r1.err;
+    EXPECT_NE(r1.err.find("no checkpoint at"), std::string::npos) << r1.err;
+    ExpectSameOutputs(ReadOutputs(dir / "ref", false), ReadOutputs(dir / "out", false));
+  }
 }
 
-// A resumed shard records the stored calibration in its header, so the merge
-// says what a one-process run says about psi.
+// A resumed shard records the stored calibrations in its header, so the
+// merge says what a one-process run says about psi, at every point.
 TEST(ResumeTest, AResumedCalibratedShardMergesWithTheCalibration) {
   ScratchDir dir("resume_cal_shard");
   const std::string file = dir / "resumable_cal.toml";
@@ -235,6 +243,11 @@ TEST(ResumeTest, AResumedCalibratedShardMergesWithTheCalibration) {
   EXPECT_EQ(got["psi_source"], "calibrated");
   EXPECT_EQ(got["calibration"], want["calibration"]);
   EXPECT_EQ(got["histograms"], want["histograms"]);
+  ASSERT_EQ(got["points"].size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(got["points"][k]["psi"], want["points"][k]["psi"]) << k;
+    EXPECT_EQ(got["points"][k]["calibration"], want["points"][k]["calibration"]) << k;
+  }
 }
 
 TEST(ResumeTest, ABadCheckpointIntervalIsAUsageError) {

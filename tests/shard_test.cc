@@ -87,22 +87,61 @@ TEST(ShardTest, OneProcessThreeShardsAndFourShuffledShardsGiveTheSameBytes) {
   EXPECT_TRUE(std::filesystem::exists(dir / "m4/timing.csv"));
 }
 
+// psi = "calibrate" (each point's psi, issue 12) and "calibrate_once": the
+// shards (one with 1 thread, one with 2) calibrate every point themselves and
+// merge to the one-process bytes, psi_used column included; meta.json has the
+// same psi and calibration record at every point.
 TEST(ShardTest, CalibratedPsiAndPerTrialRowsMergeToTheSameBytes) {
-  ScratchDir dir("shard_cal");
-  const std::string file = dir / "calibrated.toml";
-  WriteText(file, kCalibrated);
-  auto r = RunBisac({"run", file, "--out", dir / "one", "--threads", "2", "--quiet"}, dir.path());
+  for (const char* text : {kCalibrated, bisac::testing::kClusterCalibratedOnce}) {
+    const bool per_point = std::string(text).find("\"calibrate\"") != std::string::npos;
+    SCOPED_TRACE(per_point ? "calibrate" : "calibrate_once");
+    ScratchDir dir(per_point ? "shard_cal" : "shard_cal_once");
+    const std::string file = dir / "calibrated.toml";
+    WriteText(file, text);
+    auto r = RunBisac({"run", file, "--out", dir / "one", "--threads", "2", "--quiet"}, dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    RunShards(file, dir / "s2", 2, dir.path());
+    r = RunBisac({"merge", dir / "s2", "--out", dir / "m2", "--quiet"}, dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(ReadText(dir / "m2/summary.csv"), ReadText(dir / "one/summary.csv"));
+    EXPECT_EQ(ReadText(dir / "m2/trials.csv"), ReadText(dir / "one/trials.csv"));
+    const nlohmann::json one = nlohmann::json::parse(ReadText(dir / "one/meta.json"));
+    const nlohmann::json m2 = nlohmann::json::parse(ReadText(dir / "m2/meta.json"));
+    EXPECT_EQ(m2["psi_source"], "calibrated");
+    EXPECT_EQ(m2["psi_used"], one["psi_used"]);
+    EXPECT_EQ(m2["calibration"], one["calibration"]);
+    ASSERT_EQ(m2["points"].size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(m2["points"][k]["psi"], one["points"][k]["psi"]) << k;
+      EXPECT_EQ(m2["points"][k]["calibration"], one["points"][k]["calibration"]) << k;
+    }
+    // Per point the two psi differ (the constraint binds at 38 dB), so the
+    // test would see a shard that took the other point's psi; once, they agree.
+    EXPECT_EQ(one["points"][0]["psi"] != one["points"][1]["psi"], per_point);
+    EXPECT_EQ(one["psi_used"].is_null(), per_point);
+  }
+}
+
+// Shard files of format 1 (one psi for the campaign, before issue 12) are
+// refused by the merge, saying which format and what to do.
+TEST(ShardTest, AFormatOneShardIsRefusedWithAClearMessage) {
+  ScratchDir dir("shard_v1");
+  const std::string file = dir / "sharded.toml";
+  WriteText(file, kCampaign);
+  auto r = RunBisac({"run", file, "--trials", "10", "--shard", "0/1", "--out", dir / "s", "--quiet"},
+                    dir.path());
   ASSERT_EQ(r.status, 0) << r.err;
-  RunShards(file, dir / "s2", 2, dir.path());
-  r = RunBisac({"merge", dir / "s2", "--out", dir / "m2", "--quiet"}, dir.path());
-  ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(ReadText(dir / "m2/summary.csv"), ReadText(dir / "one/summary.csv"));
-  EXPECT_EQ(ReadText(dir / "m2/trials.csv"), ReadText(dir / "one/trials.csv"));
-  const nlohmann::json one = nlohmann::json::parse(ReadText(dir / "one/meta.json"));
-  const nlohmann::json m2 = nlohmann::json::parse(ReadText(dir / "m2/meta.json"));
-  EXPECT_EQ(m2["psi_source"], "calibrated");
-  EXPECT_EQ(m2["psi_used"], one["psi_used"]);
-  EXPECT_EQ(m2["calibration"], one["calibration"]);
+  std::string bytes = ReadText(ShardPath(dir / "s", 0, 1));
+  ASSERT_EQ(bytes.substr(0, 8), "BISACSH2");
+  bytes[7] = '1';
+  WriteText(ShardPath(dir / "s", 0, 1), bytes);
+  r = RunBisac({"merge", dir / "s", "--out", dir / "m", "--quiet"}, dir.path());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("format BISACSH1 was written by an older or newer bisac; this build reads "
+                       "BISACSH2"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "m/summary.csv"));
 }
 
 TEST(ShardTest, MoreShardsThanBlocksAndTrialOverrides) {
