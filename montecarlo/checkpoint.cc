@@ -203,7 +203,7 @@ RunStatus OpenCheckpointedRun(const Campaign& campaign, const ShardSpec& spec, C
   const std::uint64_t n = TrialsInRecords(resumed->records, kind, campaign.trials);
   log(fmt::format("resuming from {}: recovered {} of {} trials (trials x points), {} {}",
                   ck.path, n, pc.points.size() * ShardTrials(campaign.trials, spec),
-                  PsiText(pc.summary),
+                  PsiValueText(pc.summary, pc.PointPsi()),
                   campaign.CalibratesPsi() ? "as calibrated and stored (not recomputed)" : "as given"));
   resumed->found = true;
   *prepared = std::move(pc);

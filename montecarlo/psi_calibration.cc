@@ -14,24 +14,34 @@ namespace {
 
 Histogram RatioHistogram() { return Histogram::Log10(1e-16, 1.0, 0.0005); }
 
-// The next psi of the fixed-point search for q(psi) = psi: psi <- q(psi)
-// while every q has fallen on one side of its psi (the plain iteration, which
-// converges monotonically where |q'| < 1); once q has fallen above one psi
-// and below another, the two bracket the fixed point and the search bisects
-// the bracket (where the robust constraint binds, q' is about -1 or steeper
-// and the plain iteration can settle into a 2-cycle that never meets the
-// tolerance).
+// The next psi of the fixed-point search for q(psi) = psi (SPEC section 3):
+// psi <- q(psi), the plain iteration, unless it has fallen into a 2-cycle
+// (q(psi_k) back within the tolerance of psi_{k-1}, which the plain
+// iteration would then repeat for ever: measured where the robust constraint
+// binds and q slopes at -1 or steeper). From then on the two cycle points
+// bracket the fixed point (q is above psi at one, below at the other) and the
+// search bisects the bracket. Wherever the plain iteration converges it is
+// followed step for step.
 class FixedPointStep {
  public:
+  explicit FixedPointStep(double rel_tolerance) : tol_(rel_tolerance) {}
   double Next(double psi, double q) {
     (q > psi ? below_ : above_) = psi;  // the latest psi with q above / below it
-    if (std::isnan(below_) || std::isnan(above_)) return q;
+    if (!bisect_ && !std::isnan(previous_) && std::abs(q - previous_) < tol_ * previous_) {
+      bisect_ = true;  // q(psi_k) ~ psi_{k-1}: a 2-cycle
+    }
+    previous_ = psi;
+    if (!bisect_ || std::isnan(below_) || std::isnan(above_)) return q;
     return 0.5 * (below_ + above_);
   }
 
  private:
-  double below_ = std::numeric_limits<double>::quiet_NaN();  // q(below_) > below_
-  double above_ = std::numeric_limits<double>::quiet_NaN();  // q(above_) < above_
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double tol_;
+  bool bisect_ = false;
+  double previous_ = kNaN;  // psi of the previous iteration
+  double below_ = kNaN;     // q(below_) > below_
+  double above_ = kNaN;     // q(above_) < above_
 };
 
 struct CalibrationTrial {
@@ -73,8 +83,8 @@ nlohmann::json PsiCalibration::ToJson() const {
           {"slots_per_iteration", slots},
           {"seed", seed},
           {"rel_tolerance", rel_tolerance},
-          {"update", "psi <- quantile until the quantile has fallen above one psi and below "
-                     "another, then bisection of that bracket"},
+          {"update", "psi <- quantile; after a 2-cycle (the quantile back within the tolerance "
+                     "of the psi before), bisection of the bracket the cycle spans"},
           {"quantile_histogram", histogram},
           {"iterations", its}};
 }
@@ -133,7 +143,7 @@ RunStatus CalibratePsi(const Scenario& scenario_in, const PsiCalibrationOptions&
 
   const SchemeConfig scheme{"maneuverable"};
   double psi = scenario.psi;
-  FixedPointStep step;
+  FixedPointStep step(opt.rel_tolerance);
   for (int k = 0; k < opt.max_iterations; ++k) {
     scenario.psi = psi;
     const Episode episode(scenario, scheme);

@@ -7,15 +7,18 @@
 //
 //   run `trials` episodes with psi_k; q_k = p-quantile of r over their slots;
 //   stop when |q_k - psi_k| < tol psi_k (tol = 1 %): the result is psi_k, the
-//   value the episodes were run with; otherwise psi_{k+1} = q_k, until two
-//   iterates bracket the fixed point (q_i > psi_i and q_j < psi_j): from then
-//   on psi_{k+1} is the midpoint of the bracket, which is narrowed to the
-//   half whose ends still straddle it (bisection). Where the robust
-//   constraint binds (gamma_c >= 35 dB by default) the map slopes at about -1
-//   or steeper, and the plain iteration can settle into a 2-cycle (measured:
-//   2.24e-7 <-> 3.83e-7 at 40 dB, 12 slots, 100 trials) that never meets the
-//   tolerance; where q moves psi one way only (the base scenario, 25 dB) the
-//   search is the plain iteration, step for step.
+//   value the episodes were run with; otherwise psi_{k+1} = q_k. Where the
+//   robust constraint binds (gamma_c >= 35 dB by default) the map can slope
+//   at -1 or steeper and the plain iteration can fall into a 2-cycle that
+//   never meets the tolerance (measured: 2.24e-7 <-> 3.83e-7 at 40 dB, 12
+//   slots, 100 trials); when q_k comes back within the tolerance of
+//   psi_{k-1}, the cycle's two points bracket the fixed point (q above psi at
+//   one, below at the other) and from then on psi_{k+1} is the midpoint of
+//   the bracket, narrowed to the half whose ends still straddle it
+//   (bisection). Wherever the plain iteration converges it is followed step
+//   for step. The fixed point need not be unique where the constraint binds
+//   (at 40 dB the paper scenario has one near 2.76e-7 and one near 3.56e-7):
+//   the search returns the one it reaches from the scenario's psi.
 //
 // The reported coverage is P(|dh| <= eps) on the slots of the final run (eps
 // = psi_k |M|_F as the episodes used it), with its standard error clustered by

@@ -129,17 +129,19 @@ std::string PerTrialCsv(const CampaignSummary& s) {
   return out;
 }
 
+std::string PsiValueText(const CampaignSummary& s, const std::vector<double>& point_psi) {
+  if (!std::isnan(s.psi) || point_psi.empty()) return fmt::format("psi {:.6g}", s.psi);
+  const auto [lo, hi] = std::minmax_element(point_psi.begin(), point_psi.end());
+  return fmt::format("psi {:.6g}..{:.6g} over {} points", *lo, *hi, point_psi.size());
+}
+
 std::string PsiText(const CampaignSummary& s) {
   const char* how = s.campaign.psi_mode == PsiMode::kCalibratePerPoint ? "calibrated at every point"
                     : s.campaign.psi_mode == PsiMode::kCalibrateOnce   ? "calibrated once"
                                                                        : "given";
-  if (!std::isnan(s.psi) || s.points.empty()) return fmt::format("psi {:.6g} ({})", s.psi, how);
-  double lo = s.points[0].scenario.psi, hi = lo;
-  for (const PointSummary& p : s.points) {
-    lo = std::min(lo, p.scenario.psi);
-    hi = std::max(hi, p.scenario.psi);
-  }
-  return fmt::format("psi {:.6g}..{:.6g} over {} points ({})", lo, hi, s.points.size(), how);
+  std::vector<double> point_psi;
+  for (const PointSummary& p : s.points) point_psi.push_back(p.scenario.psi);
+  return fmt::format("{} ({})", PsiValueText(s, point_psi), how);
 }
 
 std::vector<std::string> PsiCalibrationWarnings(const CampaignSummary& s) {

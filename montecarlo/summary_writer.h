@@ -35,6 +35,9 @@ nlohmann::json MetaJson(const CampaignSummary& s);
 // How the run's psi reads in one-line messages: "psi 3.317e-07 (calibrated
 // once)", "psi 3.1e-07..4.4e-07 over 7 points (calibrated at every point)".
 std::string PsiText(const CampaignSummary& s);
+// Without the "(how)": "psi 3e-07", "psi 3.1e-07..4.4e-07 over 7 points"
+// (`point_psi`: every point's psi, for a summary whose points are not folded yet).
+std::string PsiValueText(const CampaignSummary& s, const std::vector<double>& point_psi);
 
 // One line for every calibration that did not converge (its psi is the last
 // iterate's, and its coverage may be far from p): "psi calibration at

@@ -249,10 +249,10 @@ TEST(CalibrationTest, EveryPointsPsiIsTheFixedPointAtItsOwnScenario) {
 }
 
 // Where the robust constraint binds hard (40 dB, least_violation, 12 slots,
-// 100 trials of seed 4) the plain iteration psi <- q(psi) settled into the
-// 2-cycle 2.24e-7 <-> 3.83e-7 (coverage 0.99 / 0.75) and never converged;
-// once two iterates bracket the fixed point the search bisects, and ends at
-// a psi that is its own fixed point within the error budget above.
+// 100 trials of seed 4) the plain iteration psi <- q(psi) falls into the
+// 2-cycle 2.24e-7 <-> 3.83e-7 (coverage 0.99 / 0.75) and never converges;
+// the search detects the cycle, bisects the bracket it spans, and ends at a
+// psi inside it that is its own fixed point within the error budget above.
 TEST(CalibrationTest, WhereThePlainIterationCyclesTheBracketConverges) {
   Scenario s;
   s.num_slots = 12;
@@ -268,12 +268,24 @@ TEST(CalibrationTest, WhereThePlainIterationCyclesTheBracketConverges) {
     std::cout << "    psi_in " << it.psi_in << " -> quantile " << it.quantile << "\n";
   }
   ASSERT_TRUE(c.converged);
-  bool above = false, below = false;
-  for (const PsiIteration& it : c.iterations) {
-    above = above || it.quantile > it.psi_in;
-    below = below || it.quantile < it.psi_in;
+  // The 2-cycle: an iteration whose quantile returns (within the tolerance)
+  // to the psi of the iteration before; until it, each psi_in was the
+  // previous quantile (the plain iteration), and the result lies between the
+  // two cycle points.
+  std::size_t cycle = 0;
+  for (std::size_t k = 1; k < c.iterations.size() && cycle == 0; ++k) {
+    if (std::abs(c.iterations[k].quantile - c.iterations[k - 1].psi_in) <
+        c.rel_tolerance * c.iterations[k - 1].psi_in) {
+      cycle = k;
+    }
   }
-  EXPECT_TRUE(above && below) << "no bracket: the plain iteration alone converged here";
+  ASSERT_GT(cycle, 0u) << "no 2-cycle: the plain iteration alone converged here";
+  for (std::size_t k = 1; k <= cycle; ++k) {
+    EXPECT_EQ(c.iterations[k].psi_in, c.iterations[k - 1].quantile) << k;
+  }
+  const double a = c.iterations[cycle - 1].psi_in, b = c.iterations[cycle].psi_in;
+  EXPECT_GT(c.psi, std::min(a, b));
+  EXPECT_LT(c.psi, std::max(a, b));
   s.psi = c.psi;
   const MapValue m = SectionThreeMap(s, o.seed, o.trials, o.p);
   EXPECT_LT(std::abs(m.quantile - c.psi), kFixedPointBound * c.psi);

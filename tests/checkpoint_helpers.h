@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bisac_process.h"
+#include "cluster_campaigns.h"
 
 namespace bisac::testing {
 
@@ -35,20 +36,6 @@ inline const char* const kResumableCalibrated = R"(name = "resumable_cal"
 trials = 192
 seed = 5
 psi = "calibrate"
-calibration_trials = 24
-per_trial = true
-schemes = ["maneuverable"]
-[scenario]
-num_slots = 5
-[sweep]
-snr_threshold_db = [25, 38]
-)";
-
-// The same with psi = "calibrate_once".
-inline const char* const kResumableCalibratedOnce = R"(name = "resumable_cal_once"
-trials = 192
-seed = 5
-psi = "calibrate_once"
 calibration_trials = 24
 per_trial = true
 schemes = ["maneuverable"]

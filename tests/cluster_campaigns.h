@@ -3,6 +3,11 @@
 #ifndef BISAC_TESTS_CLUSTER_CAMPAIGNS_H_
 #define BISAC_TESTS_CLUSTER_CAMPAIGNS_H_
 
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
 namespace bisac::testing {
 
 // 300 trials: four full blocks of 64 and a short one (44), two points, every
@@ -34,19 +39,24 @@ num_slots = 5
 snr_threshold_db = [25, 38]
 )";
 
-// The same with psi = "calibrate_once" (one psi, on the base scenario).
-inline constexpr const char* kClusterCalibratedOnce = R"(name = "calibrated_once"
-trials = 150
-seed = 9
-psi = "calibrate_once"
-calibration_trials = 30
-schemes = ["static", "maneuverable", "non_robust"]
-per_trial = true
-[scenario]
-num_slots = 5
-[sweep]
-snr_threshold_db = [25, 38]
-)";
+// A campaign text with psi = "calibrate" made psi = "calibrate_once" (one
+// psi, on the base scenario), under the name NAME_once.
+inline std::string CalibrateOnceVariant(std::string text) {
+  const std::string from = "psi = \"calibrate\"", name = "name = \"";
+  text.replace(text.find(from), from.size(), "psi = \"calibrate_once\"");
+  text.insert(text.find('"', text.find(name) + name.size()), "_once");
+  return text;
+}
+
+// meta.json of two runs of one campaign give every point the same psi and
+// calibration record (issue 12: psi per point).
+inline void ExpectSamePointPsi(const nlohmann::json& want, const nlohmann::json& got) {
+  ASSERT_EQ(got["points"].size(), want["points"].size());
+  for (std::size_t k = 0; k < want["points"].size(); ++k) {
+    EXPECT_EQ(got["points"][k]["psi"], want["points"][k]["psi"]) << "point " << k;
+    EXPECT_EQ(got["points"][k]["calibration"], want["points"][k]["calibration"]) << "point " << k;
+  }
+}
 
 }  // namespace bisac::testing
 

@@ -83,10 +83,7 @@ TEST(MpiTest, CalibratedPsiAndPerTrialRowsUnderTwoRanks) {
   const nlohmann::json m = nlohmann::json::parse(ReadText(dir / "m/meta.json"));
   ASSERT_EQ(m["points"].size(), 2u);
   EXPECT_NE(one["points"][0]["psi"], one["points"][1]["psi"]);
-  for (std::size_t k = 0; k < 2; ++k) {
-    EXPECT_EQ(m["points"][k]["psi"], one["points"][k]["psi"]) << k;
-    EXPECT_EQ(m["points"][k]["calibration"], one["points"][k]["calibration"]) << k;
-  }
+  bisac::testing::ExpectSamePointPsi(one, m);
 }
 
 // Checkpoints (issue 15): rank 0 keeps the checkpoint of `bisac run`. Killed

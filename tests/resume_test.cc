@@ -181,8 +181,9 @@ TEST(ResumeTest, AShardResumesAndTheMergeGivesTheOneProcessBytes) {
 // psi = "calibrate" (every point's psi and calibration, issue 12) and
 // "calibrate_once" are stored by the first checkpoint and reused on resume.
 TEST(ResumeTest, ACalibratedPsiIsStoredInTheCheckpointAndNotRecomputed) {
-  for (const char* text : {kResumableCalibrated, kResumableCalibratedOnce}) {
-    const bool per_point = std::string(text).find("\"calibrate\"") != std::string::npos;
+  for (const std::string& text :
+       {std::string(kResumableCalibrated), CalibrateOnceVariant(kResumableCalibrated)}) {
+    const bool per_point = text.find("\"calibrate\"") != std::string::npos;
     SCOPED_TRACE(per_point ? "calibrate" : "calibrate_once");
     ScratchDir dir(per_point ? "resume_cal" : "resume_cal_once");
     const std::string file = dir / "resumable_cal.toml";
@@ -244,10 +245,7 @@ TEST(ResumeTest, AResumedCalibratedShardMergesWithTheCalibration) {
   EXPECT_EQ(got["calibration"], want["calibration"]);
   EXPECT_EQ(got["histograms"], want["histograms"]);
   ASSERT_EQ(got["points"].size(), 2u);
-  for (std::size_t k = 0; k < 2; ++k) {
-    EXPECT_EQ(got["points"][k]["psi"], want["points"][k]["psi"]) << k;
-    EXPECT_EQ(got["points"][k]["calibration"], want["points"][k]["calibration"]) << k;
-  }
+  ExpectSamePointPsi(want, got);
 }
 
 TEST(ResumeTest, ABadCheckpointIntervalIsAUsageError) {

@@ -92,8 +92,9 @@ TEST(ShardTest, OneProcessThreeShardsAndFourShuffledShardsGiveTheSameBytes) {
 // merge to the one-process bytes, psi_used column included; meta.json has the
 // same psi and calibration record at every point.
 TEST(ShardTest, CalibratedPsiAndPerTrialRowsMergeToTheSameBytes) {
-  for (const char* text : {kCalibrated, bisac::testing::kClusterCalibratedOnce}) {
-    const bool per_point = std::string(text).find("\"calibrate\"") != std::string::npos;
+  for (const std::string& text :
+       {std::string(kCalibrated), bisac::testing::CalibrateOnceVariant(kCalibrated)}) {
+    const bool per_point = text.find("\"calibrate\"") != std::string::npos;
     SCOPED_TRACE(per_point ? "calibrate" : "calibrate_once");
     ScratchDir dir(per_point ? "shard_cal" : "shard_cal_once");
     const std::string file = dir / "calibrated.toml";
@@ -111,10 +112,7 @@ TEST(ShardTest, CalibratedPsiAndPerTrialRowsMergeToTheSameBytes) {
     EXPECT_EQ(m2["psi_used"], one["psi_used"]);
     EXPECT_EQ(m2["calibration"], one["calibration"]);
     ASSERT_EQ(m2["points"].size(), 2u);
-    for (std::size_t k = 0; k < 2; ++k) {
-      EXPECT_EQ(m2["points"][k]["psi"], one["points"][k]["psi"]) << k;
-      EXPECT_EQ(m2["points"][k]["calibration"], one["points"][k]["calibration"]) << k;
-    }
+    bisac::testing::ExpectSamePointPsi(one, m2);
     // Per point the two psi differ (the constraint binds at 38 dB), so the
     // test would see a shard that took the other point's psi; once, they agree.
     EXPECT_EQ(one["points"][0]["psi"] != one["points"][1]["psi"], per_point);
