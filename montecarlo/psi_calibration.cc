@@ -15,33 +15,35 @@ namespace {
 Histogram RatioHistogram() { return Histogram::Log10(1e-16, 1.0, 0.0005); }
 
 // The next psi of the fixed-point search for q(psi) = psi (SPEC section 3):
-// psi <- q(psi), the plain iteration, unless it has fallen into a 2-cycle
-// (q(psi_k) back within the tolerance of psi_{k-1}, which the plain
-// iteration would then repeat for ever: measured where the robust constraint
-// binds and q slopes at -1 or steeper). From then on the two cycle points
-// bracket the fixed point (q is above psi at one, below at the other) and the
-// search bisects the bracket. Wherever the plain iteration converges it is
+// psi <- q(psi), the plain iteration, until it oscillates without
+// contracting: g = q - psi changed sign twice in a row and |g_k| >= |g_{k-2}|
+// (a 2-cycle, or a growing oscillation, which the plain iteration repeats for
+// ever: measured where the robust constraint binds and q slopes at -1 or
+// steeper). From then on the latest psi with g > 0 and the latest with g < 0
+// bracket the fixed point and the search bisects the bracket. A plain
+// iteration that converges monotonically, or whose oscillation contracts, is
 // followed step for step.
 class FixedPointStep {
  public:
-  explicit FixedPointStep(double rel_tolerance) : tol_(rel_tolerance) {}
   double Next(double psi, double q) {
-    (q > psi ? below_ : above_) = psi;  // the latest psi with q above / below it
-    if (!bisect_ && !std::isnan(previous_) && std::abs(q - previous_) < tol_ * previous_) {
-      bisect_ = true;  // q(psi_k) ~ psi_{k-1}: a 2-cycle
+    const double g = q - psi;
+    (g > 0.0 ? below_ : above_) = psi;  // the latest psi with q above / below it
+    if (!bisect_ && !std::isnan(g2_) && (g > 0.0) != (g1_ > 0.0) && (g1_ > 0.0) != (g2_ > 0.0) &&
+        std::abs(g) >= std::abs(g2_)) {
+      bisect_ = true;
     }
-    previous_ = psi;
-    if (!bisect_ || std::isnan(below_) || std::isnan(above_)) return q;
+    g2_ = g1_;
+    g1_ = g;
+    if (!bisect_) return q;
     return 0.5 * (below_ + above_);
   }
 
  private:
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  double tol_;
   bool bisect_ = false;
-  double previous_ = kNaN;  // psi of the previous iteration
-  double below_ = kNaN;     // q(below_) > below_
-  double above_ = kNaN;     // q(above_) < above_
+  double g1_ = kNaN, g2_ = kNaN;  // g of the previous two iterations
+  double below_ = kNaN;           // q(below_) > below_
+  double above_ = kNaN;           // q(above_) < above_
 };
 
 struct CalibrationTrial {
@@ -83,8 +85,8 @@ nlohmann::json PsiCalibration::ToJson() const {
           {"slots_per_iteration", slots},
           {"seed", seed},
           {"rel_tolerance", rel_tolerance},
-          {"update", "psi <- quantile; after a 2-cycle (the quantile back within the tolerance "
-                     "of the psi before), bisection of the bracket the cycle spans"},
+          {"update", "psi <- quantile; once quantile - psi has changed sign twice in a row "
+                     "without shrinking (a 2-cycle), bisection of the bracket it spans"},
           {"quantile_histogram", histogram},
           {"iterations", its}};
 }
@@ -143,7 +145,7 @@ RunStatus CalibratePsi(const Scenario& scenario_in, const PsiCalibrationOptions&
 
   const SchemeConfig scheme{"maneuverable"};
   double psi = scenario.psi;
-  FixedPointStep step(opt.rel_tolerance);
+  FixedPointStep step;
   for (int k = 0; k < opt.max_iterations; ++k) {
     scenario.psi = psi;
     const Episode episode(scenario, scheme);

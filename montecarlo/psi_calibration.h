@@ -11,14 +11,16 @@
 //   robust constraint binds (gamma_c >= 35 dB by default) the map can slope
 //   at -1 or steeper and the plain iteration can fall into a 2-cycle that
 //   never meets the tolerance (measured: 2.24e-7 <-> 3.83e-7 at 40 dB, 12
-//   slots, 100 trials); when q_k comes back within the tolerance of
-//   psi_{k-1}, the cycle's two points bracket the fixed point (q above psi at
-//   one, below at the other) and from then on psi_{k+1} is the midpoint of
-//   the bracket, narrowed to the half whose ends still straddle it
-//   (bisection). Wherever the plain iteration converges it is followed step
-//   for step. The fixed point need not be unique where the constraint binds
-//   (at 40 dB the paper scenario has one near 2.76e-7 and one near 3.56e-7):
-//   the search returns the one it reaches from the scenario's psi.
+//   slots, 100 trials). When g = q - psi has changed sign twice in a row
+//   without shrinking (|g_k| >= |g_{k-2}|), the latest psi with g > 0 and
+//   the latest with g < 0 bracket the fixed point, and from then on psi_{k+1}
+//   is the midpoint of the bracket, narrowed to the half whose ends still
+//   straddle it (bisection). A plain iteration that converges monotonically
+//   or with contracting oscillations is followed step for step (the base
+//   scenario, 25 dB; 35, 38 and 40 dB of the paper campaign). The fixed point
+//   need not be unique where the constraint binds (at 40 dB the paper
+//   scenario has one near 2.76e-7 and one near 3.56e-7): the search returns
+//   the one it reaches from the scenario's psi.
 //
 // The reported coverage is P(|dh| <= eps) on the slots of the final run (eps
 // = psi_k |M|_F as the episodes used it), with its standard error clustered by

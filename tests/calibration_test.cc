@@ -251,7 +251,7 @@ TEST(CalibrationTest, EveryPointsPsiIsTheFixedPointAtItsOwnScenario) {
 // Where the robust constraint binds hard (40 dB, least_violation, 12 slots,
 // 100 trials of seed 4) the plain iteration psi <- q(psi) falls into the
 // 2-cycle 2.24e-7 <-> 3.83e-7 (coverage 0.99 / 0.75) and never converges;
-// the search detects the cycle, bisects the bracket it spans, and ends at a
+// the search sees the oscillation grow, bisects the bracket, and ends at a
 // psi inside it that is its own fixed point within the error budget above.
 TEST(CalibrationTest, WhereThePlainIterationCyclesTheBracketConverges) {
   Scenario s;
@@ -268,18 +268,18 @@ TEST(CalibrationTest, WhereThePlainIterationCyclesTheBracketConverges) {
     std::cout << "    psi_in " << it.psi_in << " -> quantile " << it.quantile << "\n";
   }
   ASSERT_TRUE(c.converged);
-  // The 2-cycle: an iteration whose quantile returns (within the tolerance)
-  // to the psi of the iteration before; until it, each psi_in was the
-  // previous quantile (the plain iteration), and the result lies between the
-  // two cycle points.
+  // The plain iteration (each psi_in the previous quantile) until g = q - psi
+  // has changed sign twice in a row without shrinking; the result lies in
+  // the bracket of the last two plain iterates.
   std::size_t cycle = 0;
-  for (std::size_t k = 1; k < c.iterations.size() && cycle == 0; ++k) {
-    if (std::abs(c.iterations[k].quantile - c.iterations[k - 1].psi_in) <
-        c.rel_tolerance * c.iterations[k - 1].psi_in) {
+  auto g = [&](std::size_t k) { return c.iterations[k].quantile - c.iterations[k].psi_in; };
+  for (std::size_t k = 2; k < c.iterations.size() && cycle == 0; ++k) {
+    if ((g(k) > 0) != (g(k - 1) > 0) && (g(k - 1) > 0) != (g(k - 2) > 0) &&
+        std::abs(g(k)) >= std::abs(g(k - 2))) {
       cycle = k;
     }
   }
-  ASSERT_GT(cycle, 0u) << "no 2-cycle: the plain iteration alone converged here";
+  ASSERT_GT(cycle, 0u) << "no growing oscillation: the plain iteration alone converged here";
   for (std::size_t k = 1; k <= cycle; ++k) {
     EXPECT_EQ(c.iterations[k].psi_in, c.iterations[k - 1].quantile) << k;
   }
