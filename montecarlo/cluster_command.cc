@@ -112,13 +112,14 @@ int MergeCommand(const std::vector<std::string>& inputs, const std::string& out_
   }
   const std::string dir = out_dir.empty() ? summary.campaign.output_dir : out_dir;
   if (!WriteCampaignOutputs(dir, summary, &why)) return Failure("merge", why);
+  for (const std::string& w : PsiCalibrationWarnings(summary)) std::cerr << "bisac merge: warning: " << w << "\n";
   if (!quiet) {
     std::cerr << fmt::format("bisac merge: {}: {} shard file(s), {} point(s) x {} scheme(s) x {} "
-                             "trials, psi {:.6g}; wrote {}/summary.csv, timing.csv, "
+                             "trials, {}; wrote {}/summary.csv, timing.csv, "
                              "trajectories.csv, meta.json\n",
                              summary.campaign.name, summary.distribution["shards"].size(),
                              summary.points.size(), summary.campaign.schemes.size(),
-                             summary.campaign.trials, summary.psi, dir);
+                             summary.campaign.trials, PsiText(summary), dir);
   }
   return 0;
 }

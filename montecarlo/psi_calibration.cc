@@ -1,6 +1,7 @@
 #include "montecarlo/psi_calibration.h"
 
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -12,6 +13,38 @@ namespace bisac {
 namespace {
 
 Histogram RatioHistogram() { return Histogram::Log10(1e-16, 1.0, 0.0005); }
+
+// The next psi of the fixed-point search for q(psi) = psi (SPEC section 3):
+// psi <- q(psi), the plain iteration, until it oscillates without
+// contracting: g = q - psi changed sign twice in a row and |g_k| >= |g_{k-2}|
+// (a 2-cycle, or a growing oscillation, which the plain iteration repeats for
+// ever: measured where the robust constraint binds and q slopes at -1 or
+// steeper). From then on the latest psi with g > 0 and the latest with g < 0
+// bracket the fixed point and the search bisects the bracket. A plain
+// iteration that converges monotonically, or whose oscillation contracts, is
+// followed step for step.
+class FixedPointStep {
+ public:
+  double Next(double psi, double q) {
+    const double g = q - psi;
+    (g > 0.0 ? below_ : above_) = psi;  // the latest psi with q above / below it
+    if (!bisect_ && !std::isnan(g2_) && (g > 0.0) != (g1_ > 0.0) && (g1_ > 0.0) != (g2_ > 0.0) &&
+        std::abs(g) >= std::abs(g2_)) {
+      bisect_ = true;
+    }
+    g2_ = g1_;
+    g1_ = g;
+    if (!bisect_) return q;
+    return 0.5 * (below_ + above_);
+  }
+
+ private:
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  bool bisect_ = false;
+  double g1_ = kNaN, g2_ = kNaN;  // g of the previous two iterations
+  double below_ = kNaN;           // q(below_) > below_
+  double above_ = kNaN;           // q(above_) < above_
+};
 
 struct CalibrationTrial {
   std::vector<double> ratio;  // |dh| / |M[n|n-1]|_F, slots 2..N
@@ -52,8 +85,40 @@ nlohmann::json PsiCalibration::ToJson() const {
           {"slots_per_iteration", slots},
           {"seed", seed},
           {"rel_tolerance", rel_tolerance},
+          {"update", "psi <- quantile; once quantile - psi has changed sign twice in a row "
+                     "without shrinking (a 2-cycle), bisection of the bracket it spans"},
           {"quantile_histogram", histogram},
           {"iterations", its}};
+}
+
+bool PsiCalibration::FromJson(const nlohmann::json& j, PsiCalibration* out, std::string* why) {
+  // A non-finite double is written as null (JSON has no NaN): read it back as NaN.
+  auto num = [](const nlohmann::json& o, const char* key) {
+    const nlohmann::json& v = o.at(key);
+    return v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
+  };
+  try {
+    PsiCalibration c;
+    c.psi = num(j, "psi");
+    c.converged = j.at("converged").get<bool>();
+    c.coverage = num(j, "coverage");
+    c.coverage_se = num(j, "coverage_se");
+    c.p = num(j, "p");
+    c.trials = j.at("trials").get<std::uint64_t>();
+    c.slots = j.at("slots_per_iteration").get<std::uint64_t>();
+    c.seed = j.at("seed").get<std::uint64_t>();
+    c.rel_tolerance = num(j, "rel_tolerance");
+    c.histogram = j.at("quantile_histogram").get<std::string>();
+    for (const nlohmann::json& it : j.at("iterations")) {
+      c.iterations.push_back(
+          {num(it, "psi_in"), num(it, "quantile"), num(it, "coverage"), num(it, "coverage_se")});
+    }
+    *out = std::move(c);
+    return true;
+  } catch (const nlohmann::json::exception& e) {
+    if (why != nullptr) *why = std::string("calibration record: ") + e.what();
+    return false;
+  }
 }
 
 RunStatus CalibratePsi(const Scenario& scenario_in, const PsiCalibrationOptions& opt,
@@ -80,11 +145,14 @@ RunStatus CalibratePsi(const Scenario& scenario_in, const PsiCalibrationOptions&
 
   const SchemeConfig scheme{"maneuverable"};
   double psi = scenario.psi;
+  FixedPointStep step;
   for (int k = 0; k < opt.max_iterations; ++k) {
     scenario.psi = psi;
     const Episode episode(scenario, scheme);
     if (opt.progress != nullptr) {
-      opt.progress->SetStage(fmt::format("calibrate-psi iteration {} (psi {:.6g})", k + 1, psi),
+      opt.progress->SetStage(fmt::format("calibrate-psi {}{}iteration {} (psi {:.6g})",
+                                         opt.progress_label, opt.progress_label.empty() ? "" : " ",
+                                         k + 1, psi),
                              opt.trials);
       if (k > 0) opt.progress->AddTotal(opt.trials);
     }
@@ -126,7 +194,7 @@ RunStatus CalibratePsi(const Scenario& scenario_in, const PsiCalibrationOptions&
       break;
     }
     if (!std::isfinite(it.quantile)) break;  // ratio out of the histogram range
-    psi = it.quantile;
+    psi = step.Next(psi, it.quantile);
   }
   *out = std::move(result);
   return RunStatus::kOk;

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bisac_process.h"
+#include "cluster_campaigns.h"
 
 namespace bisac::testing {
 
@@ -29,7 +30,8 @@ num_slots = 5
 snr_threshold_db = ["off", 25]
 )";
 
-// The same with psi = "calibrate" (a small calibration) and per-trial rows.
+// The same with psi = "calibrate" (a small calibration at each of two points
+// whose psi differ: the robust constraint binds at 38 dB) and per-trial rows.
 inline const char* const kResumableCalibrated = R"(name = "resumable_cal"
 trials = 192
 seed = 5
@@ -39,6 +41,8 @@ per_trial = true
 schemes = ["maneuverable"]
 [scenario]
 num_slots = 5
+[sweep]
+snr_threshold_db = [25, 38]
 )";
 
 inline const char* const kCheckpointName = "checkpoint.bisackpt";
