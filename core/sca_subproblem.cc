@@ -149,6 +149,66 @@ Vec4 UnconstrainedMinimizer(const ConvexSubproblem& p) {
   return x;
 }
 
+// A start for the KKT solve when the unconstrained minimizer x_u violates
+// some constraints (a guess of the binding set): x_u moved onto the violated
+// ones by cyclic projections (discs radially, half-planes orthogonally), and
+// the multipliers of the constraints it was moved onto from stationarity,
+// g + B (x - x^k) = sum_j y_j grad s_j(x), by least squares (clamped >= 0).
+// Where the guess is right, Newton converges from here in a few steps;
+// otherwise the caller's other starts follow.
+KktVector ProjectedStart(const ConvexSubproblem& p, const Vec4& x_u) {
+  const int nv = p.num_vars, nc = p.NumConstraints();
+  Vec4 x = x_u;
+  bool active[kScaMaxConstraints] = {};
+  for (int round = 0; round < 8; ++round) {
+    bool moved = false;
+    for (int j = 0; j < nc; ++j) {
+      Vec4 grad;
+      double curvature;
+      int block;
+      const double s = p.Slack(j, x, &grad, &curvature, &block);
+      if (s >= 0.0) continue;
+      active[j] = moved = true;
+      if (j < p.num_discs) {
+        const ScaledDisc& d = p.discs[j];
+        const Vec2 e = x.segment<2>(2 * d.block) - d.center;
+        const double en = e.norm();
+        if (en > 0.0) x.segment<2>(2 * d.block) = d.center + (d.radius / en) * e;
+      } else {
+        x -= s * grad;  // |a| = 1: onto a^T x = b
+      }
+    }
+    if (!moved) break;
+  }
+  KktVector v = KktVector::Zero();
+  v.head<kScaMaxVars>() = x;
+  // Normal equations (G^T G + ridge) y = G^T (g + B (x - x^k)) over the
+  // active columns G = [grad s_j].
+  int cols[kScaMaxConstraints];
+  Vec4 grads[kScaMaxConstraints];
+  int m = 0;
+  for (int j = 0; j < nc; ++j) {
+    if (!active[j]) continue;
+    double curvature;
+    int block;
+    p.Slack(j, x, &grads[m], &curvature, &block);
+    cols[m++] = j;
+  }
+  const Vec4 rhs = p.g + p.b * (x - p.x_k);
+  double a[kScaKktSize][kScaKktSize + 1];
+  for (int i = 0; i < m; ++i) {
+    for (int k = 0; k < m; ++k) {
+      a[i][k] = grads[i].head(nv).dot(grads[k].head(nv)) + (i == k ? 1e-14 : 0.0);
+    }
+    a[i][m] = grads[i].head(nv).dot(rhs.head(nv));
+  }
+  double y[kScaKktSize];
+  if (m > 0 && SolveDense(a, m, y)) {
+    for (int i = 0; i < m; ++i) v[kScaMaxVars + cols[i]] = std::max(y[i], 0.0);
+  }
+  return v;
+}
+
 // Semismooth Newton on r(v) = 0 with Armijo backtracking on 1/2 |r|^2
 // (the Newton direction d = -J^-1 r is a descent direction of the merit
 // wherever J is the generalized Jacobian of a semismooth r).
@@ -274,7 +334,10 @@ SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& w
     }
     if (inside) {
       attempt(vu);
-      if (best.ok) return best;
+      if (best.ok) return best;  // unconstrained
+    } else if (vu.allFinite()) {
+      attempt(ProjectedStart(p, vu.head<kScaMaxVars>()));
+      if (best.ok) return best;  // projected
     }
   }
   attempt(v0);
