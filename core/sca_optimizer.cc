@@ -80,6 +80,8 @@ class ScaRun {
 
  private:
   Iterate At(const UavPair& q) const;
+  Iterate TrialAt(const UavPair& q) const;
+  bool Complete(Iterate* it) const;
   bool Start(const UavPair& start, RunResult* res, Iterate* it) const;
   bool Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next) const;
   SubproblemSolution SolveLetter(ConvexSubproblem sp, const Iterate& it,
@@ -101,6 +103,24 @@ Iterate ScaRun::At(const UavPair& q) const {
   it.f = slot_.Objective(q, &it.J_f_x, hessian_ ? &it.H_f_x : nullptr);
   it.feasible = slot_.EnforcedFeasible(q);
   return it;
+}
+
+// A trial point: the objective value and feasibility only; the derivatives
+// are paid for once the step is accepted (Complete).
+Iterate ScaRun::TrialAt(const UavPair& q) const {
+  Iterate it;
+  it.q = q;
+  it.x = slot_.ToScaled(q);
+  it.f = slot_.Objective(q, nullptr, nullptr);
+  it.feasible = slot_.EnforcedFeasible(q);
+  return it;
+}
+
+// The derivatives of an accepted trial point (its f stays the value the
+// step was accepted on); false when they are not finite.
+bool ScaRun::Complete(Iterate* it) const {
+  const double f = slot_.Objective(it->q, &it->J_f_x, hessian_ ? &it->H_f_x : nullptr);
+  return std::isfinite(f) && std::isfinite(it->f) && it->J_f_x.allFinite();
 }
 
 void ScaRun::Record(const Iterate& it, RunResult* res) const {
@@ -173,14 +193,15 @@ bool ScaRun::Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next
       *tau *= 2.0;
       continue;
     }
-    *next = At(q_new);
-    const bool finite = std::isfinite(next->f) && next->J_f_x.allFinite();
+    *next = TrialAt(q_new);
     if (letter_) {
+      const bool finite = Complete(next);
       if (finite) *warm = sol.v;
       return finite;
     }
     const double f_ratio = next->f / it.f;
-    if (finite && Majorized(sp, next->x - it.x, f_ratio) && (!it.feasible || f_ratio <= 1.0)) {
+    if (std::isfinite(next->f) && Majorized(sp, next->x - it.x, f_ratio) &&
+        (!it.feasible || f_ratio <= 1.0) && Complete(next)) {
       *warm = sol.v;
       return true;
     }

@@ -50,6 +50,7 @@ double ScaSlot::Objective(const UavPair& q, Vec4* J_f_x, Mat4* H_f_x) const {
   Vec4 j;
   Mat4 h;
   double f;
+  if (J_f_x == nullptr && H_f_x == nullptr) return ev_.Crb(q);  // value only
   if (H_f_x == nullptr) {
     Vec2 j1, j2;
     f = ev_.Crb(q, &j1, &j2);
