@@ -116,20 +116,34 @@ bool SolveDense(double (*a)[kScaKktSize + 1], int n, double* x) {
 }
 
 // Solves J d = -r on the rows and columns of the live unknowns (the
-// padding rows are identity with zero residual: d = 0 there).
+// padding rows are identity with zero residual: d = 0 there). A constraint
+// row without x entries (an inactive constraint: y_j = 0, s_j > 0, so
+// d phi / d s = 0) is solved first, d_j = -r_j / J_jj, and its column moved
+// to the right-hand side: the dense solve keeps the binding set only.
 bool NewtonDirection(const KktMatrix& J, const KktVector& r, int nv, int nc, KktVector* d) {
+  d->setZero();
+  KktVector rhs = -r;
   int idx[kScaKktSize];
   int n = 0;
   for (int i = 0; i < nv; ++i) idx[n++] = i;
-  for (int j = 0; j < nc; ++j) idx[n++] = kScaMaxVars + j;
+  for (int j = 0; j < nc; ++j) {
+    const int row = kScaMaxVars + j;
+    bool decoupled = J(row, row) != 0.0;
+    for (int i = 0; i < nv && decoupled; ++i) decoupled = J(row, i) == 0.0;
+    if (!decoupled) {
+      idx[n++] = row;
+      continue;
+    }
+    (*d)[row] = rhs[row] / J(row, row);
+    for (int i = 0; i < nv; ++i) rhs[i] -= J(i, row) * (*d)[row];
+  }
   double a[kScaKktSize][kScaKktSize + 1];
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < n; ++k) a[i][k] = J(idx[i], idx[k]);
-    a[i][n] = -r[idx[i]];
+    a[i][n] = rhs[idx[i]];
   }
   double x[kScaKktSize];
   if (!SolveDense(a, n, x)) return false;
-  d->setZero();
   for (int i = 0; i < n; ++i) (*d)[idx[i]] = x[i];
   return d->allFinite();
 }
@@ -196,11 +210,16 @@ KktVector ProjectedStart(const ConvexSubproblem& p, const Vec4& x_u) {
   }
   const Vec4 rhs = p.g + p.b * (x - p.x_k);
   double a[kScaKktSize][kScaKktSize + 1];
+  // Plain loops over the first nv entries (GCC 12 warns, -Warray-bounds, a
+  // false positive, on Eigen's vectorized dot of a dynamic head of a Vec4).
+  auto dot = [nv](const Vec4& u, const Vec4& w) {
+    double sum = 0.0;
+    for (int i = 0; i < nv; ++i) sum += u[i] * w[i];
+    return sum;
+  };
   for (int i = 0; i < m; ++i) {
-    for (int k = 0; k < m; ++k) {
-      a[i][k] = grads[i].head(nv).dot(grads[k].head(nv)) + (i == k ? 1e-14 : 0.0);
-    }
-    a[i][m] = grads[i].head(nv).dot(rhs.head(nv));
+    for (int k = 0; k < m; ++k) a[i][k] = dot(grads[i], grads[k]) + (i == k ? 1e-14 : 0.0);
+    a[i][m] = dot(grads[i], rhs);
   }
   double y[kScaKktSize];
   if (m > 0 && SolveDense(a, m, y)) {
@@ -295,13 +314,8 @@ SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& w
   // (solver is switched to TinySolver for Newton's last resort below.)
   const KktResidual residual(p);
   SubproblemSolution best;
-  auto attempt = [&](KktVector v) {
-    if (solver == SubproblemSolver::kNewton) {
-      NewtonSolve(residual, p.num_vars, p.NumConstraints(), &v);
-    } else {
-      CeresSolve(residual, &v);
-    }
-    ++*solves;
+  // Keeps v when its residual is the smallest so far.
+  auto score = [&](const KktVector& v) {
     KktVector r;
     if (!residual(v.data(), r.data(), nullptr) || !v.allFinite()) return;
     const double res = r.lpNorm<Eigen::Infinity>();
@@ -311,6 +325,15 @@ SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& w
       best.x = v.head<kScaMaxVars>();
       best.ok = res <= kKktTolerance;
     }
+  };
+  auto attempt = [&](KktVector v) {
+    if (solver == SubproblemSolver::kNewton) {
+      NewtonSolve(residual, p.num_vars, p.NumConstraints(), &v);
+    } else {
+      CeresSolve(residual, &v);
+    }
+    ++*solves;
+    score(v);
   };
   KktVector v0 = warm;
   v0.segment(p.num_vars, kScaMaxVars - p.num_vars) =
@@ -333,7 +356,9 @@ SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& w
       }
     }
     if (inside) {
-      attempt(vu);
+      ++*solves;
+      score(vu);  // exact up to rounding: no solver run needed
+      if (!best.ok) attempt(vu);
       if (best.ok) return best;  // unconstrained
     } else if (vu.allFinite()) {
       attempt(ProjectedStart(p, vu.head<kScaMaxVars>()));

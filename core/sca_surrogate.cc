@@ -23,20 +23,22 @@ void SymmetricEigen(Mat4 a, int n, Vec4* lambda, Mat4* v) {
     for (int p = 0; p < n; ++p) {
       for (int q = p + 1; q < n; ++q) {
         if (a(p, q) == 0.0) continue;
-        // The rotation annihilating a(p, q) (Golub & Van Loan, Alg. 8.4.1).
-        const double theta = (a(q, q) - a(p, p)) / (2.0 * a(p, q));
+        // The rotation annihilating a(p, q) (Golub & Van Loan, Alg. 8.4.1),
+        // applied to the symmetric a by its closed-form update (only rows
+        // and columns p, q change; a(p, q) becomes 0).
+        const double apq = a(p, q);
+        const double theta = (a(q, q) - a(p, p)) / (2.0 * apq);
         const double t = (theta >= 0.0 ? 1.0 : -1.0) /
                          (std::abs(theta) + std::sqrt(theta * theta + 1.0));
         const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
+        a(p, p) -= t * apq;
+        a(q, q) += t * apq;
+        a(p, q) = a(q, p) = 0.0;
         for (int k = 0; k < n; ++k) {
+          if (k == p || k == q) continue;
           const double akp = a(k, p), akq = a(k, q);
-          a(k, p) = c * akp - s * akq;
-          a(k, q) = s * akp + c * akq;
-        }
-        for (int k = 0; k < n; ++k) {
-          const double apk = a(p, k), aqk = a(q, k);
-          a(p, k) = c * apk - s * aqk;
-          a(q, k) = s * apk + c * aqk;
+          a(k, p) = a(p, k) = c * akp - s * akq;
+          a(k, q) = a(q, k) = s * akp + c * akq;
         }
         for (int k = 0; k < n; ++k) {
           const double vkp = (*v)(k, p), vkq = (*v)(k, q);
@@ -73,10 +75,13 @@ bool PositiveDefinite(const Mat4& h, int n) {
 Mat4 PositivePart(const Mat4& h, int n) {
   Mat4 out = Mat4::Zero();
   if (n <= 0 || n > 4) return out;
-  if (PositiveDefinite(h, n)) {
-    out.topLeftCorner(n, n) = h.topLeftCorner(n, n);
+  auto copy_block = [&] {
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) out(i, j) = h(i, j);
+    }
     return out;
-  }
+  };
+  if (PositiveDefinite(h, n)) return copy_block();
   Vec4 lambda;
   Mat4 v;
   SymmetricEigen(h, n, &lambda, &v);
@@ -84,14 +89,13 @@ Mat4 PositivePart(const Mat4& h, int n) {
   // positive) on Eigen's vectorized minCoeff over a dynamic head of a Vec4.
   double lambda_min = lambda[0];
   for (int k = 1; k < n; ++k) lambda_min = std::min(lambda_min, lambda[k]);
-  if (lambda_min >= 0.0) {  // already PSD: h itself
-    out.topLeftCorner(n, n) = h.topLeftCorner(n, n);
-    return out;
-  }
+  if (lambda_min >= 0.0) return copy_block();  // already PSD: h itself
+  // sum_k lambda_k+ v_k v_k^T by plain loops: no dynamic-size temporaries.
   for (int k = 0; k < n; ++k) {
     if (lambda[k] <= 0.0) continue;
-    out.topLeftCorner(n, n) +=
-        lambda[k] * v.col(k).head(n) * v.col(k).head(n).transpose();
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) out(i, j) += lambda[k] * v(i, k) * v(j, k);
+    }
   }
   return out;
 }
