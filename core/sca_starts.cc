@@ -1,6 +1,7 @@
 #include "core/sca_starts.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -14,19 +15,24 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Vec2& Pos(UavPair& q, int m) { return m == 0 ? q.q1 : q.q2; }
 
-// Offsets of the basin samples within a mobility disc of radius L: the
-// center, 12 points on the rim and 6 at half radius.
-std::vector<Vec2> RingOffsets(double step) {
-  std::vector<Vec2> offsets;
-  offsets.push_back(Vec2::Zero());
-  for (int i = 0; i < 12; ++i) {
-    const double a = 2.0 * M_PI * i / 12.0;
-    offsets.push_back((1.0 - 1e-6) * step * Vec2(std::cos(a), std::sin(a)));
-  }
-  for (int i = 0; i < 6; ++i) {
-    const double a = 2.0 * M_PI * (i + 0.5) / 6.0;
-    offsets.push_back(0.5 * step * Vec2(std::cos(a), std::sin(a)));
-  }
+// The basin samples within a mobility disc, in units of its radius L: the
+// center, 12 points on the rim (at 1 - 1e-6) and 6 at half radius;
+// computed once (no trigonometry per slot).
+constexpr int kNumRingSamples = 19;
+const std::array<Vec2, kNumRingSamples>& UnitRingOffsets() {
+  static const std::array<Vec2, kNumRingSamples> offsets = [] {
+    std::array<Vec2, kNumRingSamples> o;
+    o[0] = Vec2::Zero();
+    for (int i = 0; i < 12; ++i) {
+      const double a = 2.0 * M_PI * i / 12.0;
+      o[1 + i] = (1.0 - 1e-6) * Vec2(std::cos(a), std::sin(a));
+    }
+    for (int i = 0; i < 6; ++i) {
+      const double a = 2.0 * M_PI * (i + 0.5) / 6.0;
+      o[13 + i] = 0.5 * Vec2(std::cos(a), std::sin(a));
+    }
+    return o;
+  }();
   return offsets;
 }
 
@@ -71,7 +77,7 @@ bool LeaveSingularStart(const ScaSlot& slot, UavPair* q) {
 std::vector<UavPair> RestartCandidates(const ScaSlot& slot, const UavPair& incumbent,
                                        double incumbent_f, bool incumbent_converged,
                                        double rel_tolerance, int max_starts) {
-  const std::vector<Vec2> offsets = RingOffsets(slot.step_m());
+  const double step = slot.step_m();
   const SlotPlan& plan = slot.plan();
   const double bar = incumbent_converged ? incumbent_f * (1.0 - rel_tolerance) : kInf;
   // The basin check, one UAV at a time: each free UAV on its ring samples
@@ -80,9 +86,9 @@ std::vector<UavPair> RestartCandidates(const ScaSlot& slot, const UavPair& incum
   std::vector<std::pair<double, UavPair>> scored;
   for (int m = 0; m < 2; ++m) {
     if (!plan.free[m]) continue;
-    for (const Vec2& offset : offsets) {
+    for (const Vec2& unit : UnitRingOffsets()) {
       UavPair q = incumbent;
-      (m == 0 ? q.q1 : q.q2) = slot.previous(m) + offset;
+      (m == 0 ? q.q1 : q.q2) = slot.previous(m) + step * unit;
       const double f = slot.evaluator().Crb(q);
       if (!(f < bar) || !std::isfinite(f)) continue;
       if (!slot.EnforcedFeasible(q) && !slot.Repair(&q)) continue;
