@@ -416,7 +416,7 @@ int Main(int argc, char** argv) {
      << Fmt("%.1e", reconstruction_err) << " m.\n";
   md << "- Interleaved: each problem is solved by every solver in turn (order rotated), "
      << args.repeats << " times; per problem the median of the " << args.repeats
-     << " times is kept; the table gives the median and 90th percentile over problems. "
+     << " times is kept; the table gives the median, 90th and 99th percentile over problems. "
         "Wall time per slot problem, single thread, set-up included (the C++ solvers "
         "are timed around the call; the Python peer times its whole SCA loop with "
         "time.perf_counter, IPC excluded).\n";
@@ -431,9 +431,10 @@ int Main(int argc, char** argv) {
         "no feasible point).\n\n";
 
   auto table = [&](const std::vector<std::size_t>& idx) {
-    md << "| solver | median time/slot | p90 time/slot | median of fastest repeat | CRB ratio median "
-          "| CRB ratio worst | > 1.001 | max violation [m] | infeasible | failures | iterations (median) |\n";
-    md << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    md << "| solver | median time/slot | p90 time/slot | p99 time/slot | median of fastest repeat "
+          "| CRB ratio median | CRB ratio worst | > 1.001 | max violation [m] | infeasible "
+          "| failures | iterations (median) |\n";
+    md << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (int s = 0; s < kNumSolvers; ++s) {
       std::vector<double> t, tmin, ratio, iters;
       double viol = 0.0;
@@ -453,7 +454,8 @@ int Main(int argc, char** argv) {
       double worst = 0.0;
       for (double r : ratio) worst = std::isnan(r) ? r : std::max(worst, r);
       md << "| " << kSolverName[s] << " | " << TimeStr(Median(t)) << " | "
-         << TimeStr(Percentile(t, 90)) << " | " << TimeStr(Median(tmin)) << " | "
+         << TimeStr(Percentile(t, 90)) << " | " << TimeStr(Percentile(t, 99)) << " | "
+         << TimeStr(Median(tmin)) << " | "
          << Fmt("%.6f", Median(ratio)) << " | "
          << Fmt("%.6f", worst) << " | " << off << " | " << Fmt("%.1e", viol) << " | "
          << infeasible << " | " << failures << " | ";
@@ -534,6 +536,27 @@ int Main(int argc, char** argv) {
        << Fmt("%.0f", mc / ms) << "x" << (mc / ms >= 100 ? " (**met**)" : " (**not met**)")
        << ".\n\n";
   }
+
+  // Issue 11's speed aims, per class: the SCA's median at most a fifth of
+  // SLSQP's, its 99th percentile at most SLSQP's median (same run).
+  md << "## Speed aims of issue 11 (sca_proximal against slsqp, this run)\n\n"
+        "| class | sca median | sca p99 | slsqp median | slsqp p99 | median ratio | "
+        "median <= slsqp/5 | p99 <= slsqp median |\n|---|---:|---:|---:|---:|---:|---|---|\n";
+  for (int g = 0; g < 2; ++g) {
+    std::vector<double> t_sca, t_slsqp;
+    for (std::size_t i : groups[g].idx) {
+      t_sca.push_back(Median(out[i][kScaProximal].times_us));
+      t_slsqp.push_back(Median(out[i][kSlsqp].times_us));
+    }
+    if (t_sca.empty()) continue;
+    const double ms = Median(t_sca), ps = Percentile(t_sca, 99);
+    const double mq = Median(t_slsqp), pq = Percentile(t_slsqp, 99);
+    md << "| " << groups[g].name << " | " << TimeStr(ms) << " | " << TimeStr(ps) << " | "
+       << TimeStr(mq) << " | " << TimeStr(pq) << " | " << Fmt("%.2f", ms / mq) << " | "
+       << (ms <= 0.2 * mq ? "**met**" : "**not met**") << " | "
+       << (ps <= mq ? "**met**" : "**not met**") << " |\n";
+  }
+  md << "\n";
 
   // Problems where a solver is > 0.1 % above the reference.
   md << "## Problems more than 0.1 % above the reference optimum\n\n";

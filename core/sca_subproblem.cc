@@ -163,6 +163,61 @@ Vec4 UnconstrainedMinimizer(const ConvexSubproblem& p) {
   return x;
 }
 
+// The subproblem's solution when disc j is its only binding constraint, in
+// closed form (no KKT iteration): the other block's coordinates f, if any,
+// are eliminated (d_f = -B_ff^-1 (g_f + B_fb d_b)), leaving on the disc's
+// block b the trust-region problem
+//   minimize h^T d + 1/2 d^T S d  s.t. |z| = rho,  z = x^k_b + d - c,
+//   S = B_bb - B_bf B_ff^-1 B_fb,  h = g_b - B_bf B_ff^-1 g_f,
+// whose stationarity (S + mu I) z = S w - h (w = x^k_b - c, mu = y / rho)
+// fixes mu >= 0 by |z(mu)| = rho: Newton on 1/rho - 1/|z(mu)| from mu = 0
+// (monotone, Moré & Sorensen 1983). False when it does not apply; the
+// caller checks the result against every constraint by the KKT residual.
+bool SingleDiscSolution(const ConvexSubproblem& p, int j, KktVector* v) {
+  const ScaledDisc& disc = p.discs[j];
+  const int b = 2 * disc.block, f = 2 - b;  // f: the other block (nv = 4)
+  Mat2 S = p.b.block<2, 2>(b, b);
+  Vec2 h = p.g.segment<2>(b);
+  Mat2 K = Mat2::Zero();  // B_ff^-1 B_fb
+  Vec2 k = Vec2::Zero();  // B_ff^-1 g_f
+  if (p.num_vars == 4) {
+    const Mat2 bff = p.b.block<2, 2>(f, f);
+    const double det = bff.determinant();
+    if (!(det > 0.0)) return false;
+    const Mat2 inv = (Mat2() << bff(1, 1), -bff(0, 1), -bff(1, 0), bff(0, 0)).finished() / det;
+    K = inv * p.b.block<2, 2>(f, b);
+    k = inv * p.g.segment<2>(f);
+    S -= p.b.block<2, 2>(b, f) * K;
+    h -= p.b.block<2, 2>(b, f) * k;
+  }
+  const Vec2 w = p.x_k.segment<2>(b) - disc.center;
+  const Vec2 rhs = S * w - h;
+  const double rho = disc.radius;
+  double mu = 0.0;
+  Vec2 z = Vec2::Zero();
+  for (int it = 0; it < 50; ++it) {
+    const double a = S(0, 0) + mu, c = S(1, 1) + mu, o = 0.5 * (S(0, 1) + S(1, 0));
+    const double det = a * c - o * o;
+    if (!(det > 0.0)) return false;
+    z = Vec2(c * rhs[0] - o * rhs[1], a * rhs[1] - o * rhs[0]) / det;
+    const Vec2 u = Vec2(c * z[0] - o * z[1], a * z[1] - o * z[0]) / det;  // (S + mu I)^-1 z
+    const double zn = z.norm();
+    if (it == 0 && !(zn > rho)) return false;  // the disc does not bind
+    const double step = (zn - rho) / rho * zn * zn / z.dot(u);  // -phi / phi'
+    if (!std::isfinite(step)) return false;
+    mu += step;
+    if (std::abs(step) <= 1e-15 * mu) break;
+  }
+  if (!(mu >= 0.0)) return false;
+  const Vec2 d_b = z - w;
+  v->setZero();
+  v->head<kScaMaxVars>() = p.x_k;
+  v->segment<2>(b) += d_b;
+  if (p.num_vars == 4) v->segment<2>(f) -= k + K * d_b;
+  (*v)[kScaMaxVars + j] = mu * rho;
+  return v->allFinite();
+}
+
 // A start for the KKT solve when the unconstrained minimizer x_u violates
 // some constraints (a guess of the binding set): x_u moved onto the violated
 // ones by cyclic projections (discs radially, half-planes orthogonally), and
@@ -361,6 +416,23 @@ SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& w
       if (!best.ok) attempt(vu);
       if (best.ok) return best;  // unconstrained
     } else if (vu.allFinite()) {
+      // One violated disc: its closed form first.
+      int violated = 0, disc = -1;
+      for (int j = 0; j < nc; ++j) {
+        Vec4 grad;
+        double curvature;
+        int block;
+        if (p.Slack(j, vu.head<kScaMaxVars>(), &grad, &curvature, &block) < 0.0) {
+          ++violated;
+          disc = j;
+        }
+      }
+      KktVector vd;
+      if (violated == 1 && disc < p.num_discs && SingleDiscSolution(p, disc, &vd)) {
+        ++*solves;
+        score(vd);
+        if (best.ok) return best;  // closed form
+      }
       attempt(ProjectedStart(p, vu.head<kScaMaxVars>()));
       if (best.ok) return best;  // projected
     }
