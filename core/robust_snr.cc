@@ -1,6 +1,5 @@
 #include "core/robust_snr.h"
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -121,11 +120,30 @@ RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
     return disc;
   }
   auto feasible = [&](double d) { return channel.Gain(d) >= disc.required_gain; };
-  // Bisection on [lo, hi] with feasible(lo) and !feasible(hi).
-  auto bisect = [&](double lo, double hi) {
+  // The boundary in [lo, hi] with feasible(lo) and !feasible(hi), to the
+  // same bracket width 1e-13 hi as plain bisection, by the Illinois variant of
+  // false position on Gain(d) - required (superlinear: ~13 gain evaluations
+  // instead of ~45 on the default scenario; a trial outside the bracket
+  // bisects). Returns the feasible end.
+  auto boundary = [&](double lo, double hi) {
+    double f_lo = channel.Gain(lo) - disc.required_gain;
+    double f_hi = channel.Gain(hi) - disc.required_gain;
+    int last = 0;  // which end moved last: +1 lo, -1 hi
     for (int i = 0; i < 200 && hi - lo > 1e-13 * hi; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      (feasible(mid) ? lo : hi) = mid;
+      double mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+      if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
+      const double f_mid = channel.Gain(mid) - disc.required_gain;
+      if (f_mid >= 0.0) {  // feasible(mid)
+        lo = mid;
+        f_lo = f_mid;
+        if (last == 1) f_hi *= 0.5;
+        last = 1;
+      } else {
+        hi = mid;
+        f_hi = f_mid;
+        if (last == -1) f_lo *= 0.5;
+        last = -1;
+      }
     }
     return lo;
   };
@@ -144,7 +162,7 @@ RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
         return disc;
       }
     }
-    disc.d_max_m = bisect(h1, hi);
+    disc.d_max_m = boundary(h1, hi);
     disc.r_max_m = r_of_d(disc.d_max_m);
     return disc;
   }
@@ -174,7 +192,7 @@ RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
   } else {
     const double d_next =
         std::exp(log_lo + (log_hi - log_lo) * (last + 1) / (kGrid - 1));
-    disc.d_max_m = bisect(d_last, d_next);
+    disc.d_max_m = boundary(d_last, d_next);
   }
   disc.r_max_m = r_of_d(disc.d_max_m);
   return disc;

@@ -69,9 +69,10 @@ struct RobustDisc {
 
 // Computes the feasible distances for channel error bound eps. With
 // los_angle = elevation the gain is strictly decreasing in d and r_max is
-// found by bisection; otherwise the gain is scanned on a log grid of d in
+// found by a bracketing root finder (Illinois false position, bracket width
+// 1e-13 d, the feasible end returned); otherwise the gain is scanned on a log grid of d in
 // [H1, 1e4 H1] (4096 points), r_max is the largest feasible grid point refined
-// by bisection, and is_disc says whether every grid point below it is feasible.
+// by the same root finder, and is_disc says whether every grid point below it is feasible.
 RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
                              double eps, const SnrRequirement& req);
 
