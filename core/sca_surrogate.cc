@@ -11,7 +11,11 @@ namespace {
 // SelfAdjointEigenSolver, whose instantiation dominated this file's build
 // (268 s, 1.5 GB with the sanitizer flags); for n <= 4 it converges in a few
 // sweeps to rounding.
-void SymmetricEigen(Mat4 a, int n, Vec4* lambda, Mat4* v) {
+// N is fixed (2 or 4) so every loop unrolls and the matrix stays in
+// registers; SymmetricEigen dispatches on n.
+template <int N>
+void SymmetricEigenN(Mat4 a, Vec4* lambda, Mat4* v) {
+  constexpr int n = N;
   v->setIdentity();
   for (int sweep = 0; sweep < 30; ++sweep) {
     double off = 0.0, diag = 0.0;
@@ -19,7 +23,7 @@ void SymmetricEigen(Mat4 a, int n, Vec4* lambda, Mat4* v) {
       diag += a(p, p) * a(p, p);
       for (int q = p + 1; q < n; ++q) off += a(p, q) * a(p, q);
     }
-    if (!(off > 1e-32 * diag)) break;
+    if (!(off > 1e-16 * diag)) break;
     for (int p = 0; p < n; ++p) {
       for (int q = p + 1; q < n; ++q) {
         if (a(p, q) == 0.0) continue;
@@ -50,6 +54,14 @@ void SymmetricEigen(Mat4 a, int n, Vec4* lambda, Mat4* v) {
   }
   lambda->setZero();
   for (int p = 0; p < n; ++p) (*lambda)[p] = a(p, p);
+}
+
+void SymmetricEigen(const Mat4& a, int n, Vec4* lambda, Mat4* v) {
+  if (n == 2) {
+    SymmetricEigenN<2>(a, lambda, v);
+  } else {
+    SymmetricEigenN<4>(a, lambda, v);
+  }
 }
 
 // True when the leading n x n block of h is positive definite (a Cholesky
