@@ -230,6 +230,7 @@ double ScaRun::NextTau(double tau, const Iterate& it, const Iterate& next) const
 
 RunResult ScaRun::Run(const UavPair& start) const {
   RunResult res;
+  res.history.reserve(static_cast<std::size_t>(opt_.max_iterations) + 1);
   Iterate it;
   if (!Start(start, &res, &it)) return res;
   const Vec4 g0 = it.J_f_x / it.f;
@@ -445,21 +446,36 @@ void Finish(const SlotEvaluator& ev, const UavPair& result, bool converged,
     const auto end = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::scientific, 6);
     return std::string(buf, end.ptr);
   };
+  // Appended piece by piece into one reserved buffer (no temporaries).
   std::string& m = sum->message;
-  m = "sca ";
+  m.clear();
+  m.reserve(160);
+  m += "sca ";
   m += ToString(surrogate);
   m += ": ";
   m += ToString(sum->termination);
-  m += " after " + std::to_string(sum->iterations) + " iterations";
+  m += " after ";
+  m += std::to_string(sum->iterations);
+  m += " iterations";
   if (!sum->crb_history_m2.empty()) {
-    m += ", CRB " + sci(sum->crb_history_m2.front()) + " -> " + sci(sum->crb_m2) + " m^2";
+    m += ", CRB ";
+    m += sci(sum->crb_history_m2.front());
+    m += " -> ";
+    m += sci(sum->crb_m2);
+    m += " m^2";
   }
   if (!sum->feasible) {
     m += ", unmet ";
     m += ToString(sum->unmet);
-    m += " by " + sci(sum->max_violation_m) + " m";
+    m += " by ";
+    m += sci(sum->max_violation_m);
+    m += " m";
   }
-  if (sum->starts > 1) m += ", " + std::to_string(sum->starts) + " starts";
+  if (sum->starts > 1) {
+    m += ", ";
+    m += std::to_string(sum->starts);
+    m += " starts";
+  }
 }
 
 }  // namespace

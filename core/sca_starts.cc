@@ -84,6 +84,7 @@ std::vector<UavPair> RestartCandidates(const ScaSlot& slot, const UavPair& incum
   // (around its previous position) with the other at the incumbent; the
   // objective first (cheap), the repair only for a sample that qualifies.
   std::vector<std::pair<double, UavPair>> scored;
+  scored.reserve(2 * kNumRingSamples);
   for (int m = 0; m < 2; ++m) {
     if (!plan.free[m]) continue;
     for (const Vec2& unit : UnitRingOffsets()) {
@@ -100,6 +101,7 @@ std::vector<UavPair> RestartCandidates(const ScaSlot& slot, const UavPair& incum
   std::sort(scored.begin(), scored.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<UavPair> out;
+  out.reserve(static_cast<std::size_t>(std::max(max_starts, 0)));
   // Skip starts close to the incumbent or to an accepted start: they lie in
   // a basin already explored.
   auto far = [&slot](const UavPair& a, const UavPair& b) {
