@@ -198,6 +198,10 @@ struct Args {
   std::string commit;
   int repeats = 5;
   int limit = -1;
+  // The cvxopt peer and the reference solve on the first repeat only: the
+  // later repeats time the C++ solvers without a 0.1-1 s Python or
+  // exhaustive-search solve (and its cache footprint) between them.
+  bool peers_once = false;
 };
 
 bool ParseArgs(int argc, char** argv, Args* a) {
@@ -216,10 +220,11 @@ bool ParseArgs(int argc, char** argv, Args* a) {
     }
     if (val("--repeats", &v)) { a->repeats = std::stoi(v); continue; }
     if (val("--limit", &v)) { a->limit = std::stoi(v); continue; }
+    if (s == "--peers-once") { a->peers_once = true; continue; }
     std::cerr << "unknown argument " << s << "\n"
               << "usage: peer_comparison [--problems=F.json] [--csv=F] [--md=F] "
                  "[--python=PY] [--script=cvxopt_sca_peer.py] [--repeats=N] "
-                 "[--limit=N] [--command=TEXT] [--commit=HASH]\n";
+                 "[--limit=N] [--peers-once] [--command=TEXT] [--commit=HASH]\n";
     return false;
   }
   return a->repeats >= 1;
@@ -278,6 +283,7 @@ int Main(int argc, char** argv) {
     for (int rep = 0; rep < args.repeats; ++rep) {
       for (int k = 0; k < kNumSolvers; ++k) {
         const int s = static_cast<int>((k + i + static_cast<std::size_t>(rep)) % kNumSolvers);
+        if (args.peers_once && rep > 0 && (s == kCvxopt || s == kReference)) continue;
         Outcome& o = out[i][s];
         UavPair q;
         double us = 0.0;
@@ -416,7 +422,11 @@ int Main(int argc, char** argv) {
      << Fmt("%.1e", reconstruction_err) << " m.\n";
   md << "- Interleaved: each problem is solved by every solver in turn (order rotated), "
      << args.repeats << " times; per problem the median of the " << args.repeats
-     << " times is kept; the table gives the median, 90th and 99th percentile over problems. "
+     << " times is kept"
+     << (args.peers_once ? " (--peers-once: cvxopt_sca and reference on the first repeat only, "
+                           "so the later repeats time the C++ solvers back to back)"
+                         : "")
+     << "; the table gives the median, 90th and 99th percentile over problems. "
         "Wall time per slot problem, single thread, set-up included (the C++ solvers "
         "are timed around the call; the Python peer times its whole SCA loop with "
         "time.perf_counter, IPC excluded).\n";

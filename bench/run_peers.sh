@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the peer comparison of issue 5 in one command:
-#   bash bench/run_peers.sh [extra peer_comparison flags, e.g. --repeats=5]
+#   bash bench/run_peers.sh [extra peer_comparison flags, e.g. --repeats=5,
+#     --peers-once: cvxopt and reference on the first repeat only]
 # writes results/bench/slot_problems.json (the problems every solver reads),
 # results/bench/peers.csv (one row per solver x problem) and
 # results/bench/peers.md (the tables, with this command and the git commit).

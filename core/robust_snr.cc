@@ -53,6 +53,34 @@ double LmiMinEigenvalue(const CVec& f, const CVec& h_scaled, double eps_scaled,
   return es.eigenvalues()(0) - rounding;
 }
 
+// The boundary in [lo, hi] of {d : Gain(d) >= required}, given Gain(lo) >=
+// required > Gain(hi), to the bracket width 1e-13 hi of plain bisection, by
+// the Illinois variant of false position on Gain(d) - required (superlinear:
+// ~13 gain evaluations instead of ~45 on the default scenario; a trial
+// outside the bracket bisects). Returns the feasible end.
+double GainBoundary(const ChannelModel& channel, double required, double lo, double hi) {
+  double f_lo = channel.Gain(lo) - required;
+  double f_hi = channel.Gain(hi) - required;
+  int last = 0;  // which end moved last: +1 lo, -1 hi
+  for (int i = 0; i < 200 && hi - lo > 1e-13 * hi; ++i) {
+    double mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+    if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
+    const double f_mid = channel.Gain(mid) - required;
+    if (f_mid >= 0.0) {  // feasible(mid)
+      lo = mid;
+      f_lo = f_mid;
+      if (last == 1) f_hi *= 0.5;
+      last = 1;
+    } else {
+      hi = mid;
+      f_hi = f_mid;
+      if (last == -1) f_lo *= 0.5;
+      last = -1;
+    }
+  }
+  return lo;
+}
+
 }  // namespace
 
 LmiResult RobustSnrLmi(const CVec& h_hat, double eps, const SnrRequirement& req,
@@ -120,32 +148,8 @@ RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
     return disc;
   }
   auto feasible = [&](double d) { return channel.Gain(d) >= disc.required_gain; };
-  // The boundary in [lo, hi] with feasible(lo) and !feasible(hi), to the
-  // same bracket width 1e-13 hi as plain bisection, by the Illinois variant of
-  // false position on Gain(d) - required (superlinear: ~13 gain evaluations
-  // instead of ~45 on the default scenario; a trial outside the bracket
-  // bisects). Returns the feasible end.
   auto boundary = [&](double lo, double hi) {
-    double f_lo = channel.Gain(lo) - disc.required_gain;
-    double f_hi = channel.Gain(hi) - disc.required_gain;
-    int last = 0;  // which end moved last: +1 lo, -1 hi
-    for (int i = 0; i < 200 && hi - lo > 1e-13 * hi; ++i) {
-      double mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-      if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
-      const double f_mid = channel.Gain(mid) - disc.required_gain;
-      if (f_mid >= 0.0) {  // feasible(mid)
-        lo = mid;
-        f_lo = f_mid;
-        if (last == 1) f_hi *= 0.5;
-        last = 1;
-      } else {
-        hi = mid;
-        f_hi = f_mid;
-        if (last == -1) f_lo *= 0.5;
-        last = -1;
-      }
-    }
-    return lo;
+    return GainBoundary(channel, disc.required_gain, lo, hi);
   };
   if (los_angle == LosAngle::kElevation) {
     // beta_d and d^-alpha both decrease in d: the set is [H1, d_max].

@@ -364,99 +364,116 @@ double ConvexSubproblem::Slack(int j, const Vec4& x, Vec4* grad, double* curvatu
   return h.a.dot(x) - h.b;
 }
 
+namespace {
+
+// The candidates of one subproblem, each judged by the same KKT residual;
+// the best is kept.
+class KktCandidates {
+ public:
+  KktCandidates(const ConvexSubproblem& p, SubproblemSolver solver, int* solves)
+      : p_(p), residual_(p), solver_(solver), solves_(solves) {}
+
+  const SubproblemSolution& best() const { return best_; }
+  double y_scale() const { return residual_.y_scale(); }
+
+  // Keeps v when its residual is the smallest so far.
+  void Score(const KktVector& v) {
+    KktVector r;
+    if (!residual_(v.data(), r.data(), nullptr) || !v.allFinite()) return;
+    const double res = r.lpNorm<Eigen::Infinity>();
+    if (res < best_.kkt_residual) {
+      best_.kkt_residual = res;
+      best_.v = v;
+      best_.x = v.head<kScaMaxVars>();
+      best_.ok = res <= kKktTolerance;
+    }
+  }
+  // A solver run from v, then scored.
+  void Attempt(KktVector v, SubproblemSolver solver) {
+    if (solver == SubproblemSolver::kNewton) {
+      NewtonSolve(residual_, p_.num_vars, p_.NumConstraints(), &v);
+    } else {
+      CeresSolve(residual_, &v);
+    }
+    ++*solves_;
+    Score(v);
+  }
+  void Attempt(const KktVector& v) { Attempt(v, solver_); }
+  // Starts 1-3 of docs/optimizer.md: the unconstrained minimizer, the
+  // single-disc closed form, the projected start. True when one solved it.
+  bool Structured();
+
+ private:
+  const ConvexSubproblem& p_;
+  const KktResidual residual_;
+  const SubproblemSolver solver_;
+  int* const solves_;
+  SubproblemSolution best_;
+};
+
+bool KktCandidates::Structured() {
+  const int nv = p_.num_vars, nc = p_.NumConstraints();
+  if (nv == 0) return false;
+  KktVector vu = KktVector::Zero();
+  vu.head<kScaMaxVars>() = UnconstrainedMinimizer(p_);
+  if (!vu.allFinite()) return false;
+  int violated = 0, disc = -1;
+  for (int j = 0; j < nc; ++j) {
+    Vec4 grad;
+    double curvature;
+    int block;
+    if (p_.Slack(j, vu.head<kScaMaxVars>(), &grad, &curvature, &block) < 0.0) {
+      ++violated;
+      disc = j;
+    }
+  }
+  if (violated == 0) {
+    ++*solves_;
+    Score(vu);  // exact up to rounding: no solver run needed
+    if (!best_.ok) Attempt(vu);
+    return best_.ok;
+  }
+  KktVector vd;
+  if (violated == 1 && disc < p_.num_discs && SingleDiscSolution(p_, disc, &vd)) {
+    ++*solves_;
+    Score(vd);
+    if (best_.ok) return true;
+  }
+  Attempt(ProjectedStart(p_, vu.head<kScaMaxVars>()));
+  return best_.ok;
+}
+
+}  // namespace
+
 SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& warm,
                                    SubproblemSolver solver, int* solves) {
-  // (solver is switched to TinySolver for Newton's last resort below.)
-  const KktResidual residual(p);
-  SubproblemSolution best;
-  // Keeps v when its residual is the smallest so far.
-  auto score = [&](const KktVector& v) {
-    KktVector r;
-    if (!residual(v.data(), r.data(), nullptr) || !v.allFinite()) return;
-    const double res = r.lpNorm<Eigen::Infinity>();
-    if (res < best.kkt_residual) {
-      best.kkt_residual = res;
-      best.v = v;
-      best.x = v.head<kScaMaxVars>();
-      best.ok = res <= kKktTolerance;
-    }
-  };
-  auto attempt = [&](KktVector v) {
-    if (solver == SubproblemSolver::kNewton) {
-      NewtonSolve(residual, p.num_vars, p.NumConstraints(), &v);
-    } else {
-      CeresSolve(residual, &v);
-    }
-    ++*solves;
-    score(v);
-  };
+  KktCandidates c(p, solver, solves);
+  if (c.Structured()) return c.best();
+  // Start 4: the previous subproblem's (x, y) (padding reset), then cold.
   KktVector v0 = warm;
   v0.segment(p.num_vars, kScaMaxVars - p.num_vars) =
       p.x_k.segment(p.num_vars, kScaMaxVars - p.num_vars);
   v0.tail(kScaMaxConstraints - p.NumConstraints()).setZero();
   const KktVector warm_start = v0;
-  // The unconstrained minimizer x^k - B^-1 g: the solution when it meets
-  // every constraint (y = 0); checked by the same residual.
-  const int nv = p.num_vars, nc = p.NumConstraints();
-  if (nv > 0) {
-    KktVector vu = KktVector::Zero();
-    vu.head<kScaMaxVars>() = UnconstrainedMinimizer(p);
-    bool inside = vu.allFinite();
-    for (int j = 0; j < nc && inside; ++j) {
-      Vec4 grad;
-      double curvature;
-      int block;
-      if (p.Slack(j, vu.head<kScaMaxVars>(), &grad, &curvature, &block) < 0.0) {
-        inside = false;
-      }
-    }
-    if (inside) {
-      ++*solves;
-      score(vu);  // exact up to rounding: no solver run needed
-      if (!best.ok) attempt(vu);
-      if (best.ok) return best;  // unconstrained
-    } else if (vu.allFinite()) {
-      // One violated disc: its closed form first.
-      int violated = 0, disc = -1;
-      for (int j = 0; j < nc; ++j) {
-        Vec4 grad;
-        double curvature;
-        int block;
-        if (p.Slack(j, vu.head<kScaMaxVars>(), &grad, &curvature, &block) < 0.0) {
-          ++violated;
-          disc = j;
-        }
-      }
-      KktVector vd;
-      if (violated == 1 && disc < p.num_discs && SingleDiscSolution(p, disc, &vd)) {
-        ++*solves;
-        score(vd);
-        if (best.ok) return best;  // closed form
-      }
-      attempt(ProjectedStart(p, vu.head<kScaMaxVars>()));
-      if (best.ok) return best;  // projected
-    }
-  }
-  attempt(v0);
-  if (!best.ok) {
+  c.Attempt(v0);
+  if (!c.best().ok) {
     v0.setZero();
     v0.head<kScaMaxVars>() = p.x_k;
-    attempt(v0);
+    c.Attempt(v0);
   }
-  if (!best.ok) {
+  if (!c.best().ok) {
     // Every multiplier positive (y = y_s): a strongly convex Lagrangian, from
     // which the iteration does not wander into y < 0 where it is concave.
-    v0.segment(kScaMaxVars, p.NumConstraints()).setConstant(residual.y_scale());
-    attempt(v0);
+    v0.segment(kScaMaxVars, p.NumConstraints()).setConstant(c.y_scale());
+    c.Attempt(v0);
   }
-  if (!best.ok && solver == SubproblemSolver::kNewton) {
+  if (!c.best().ok && solver == SubproblemSolver::kNewton) {
     // Newton's last resort: Levenberg-Marquardt from the warm start. Needed
     // by the letter's near-linear objective (tau -> 1e-6 |g|), where the
     // system is nearly degenerate and the undamped steps stall.
-    solver = SubproblemSolver::kCeresTinySolver;
-    attempt(warm_start);
+    c.Attempt(warm_start, SubproblemSolver::kCeresTinySolver);
   }
-  return best;
+  return c.best();
 }
 
 }  // namespace bisac

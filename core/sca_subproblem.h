@@ -28,13 +28,16 @@
 //
 // Two solvers of the same system:
 //  * kNewton: a semismooth Newton method (generalized Jacobian, Armijo
-//    backtracking on 1/2 |r|^2), dense 9x9 LU in Eigen. From the previous
-//    step's (x, y) (a warm-started active set) it typically needs 1-3 steps.
+//    backtracking on 1/2 |r|^2), dense elimination on the binding rows.
 //  * kCeresTinySolver: ceres::TinySolver (Levenberg-Marquardt on 1/2 |r|^2
 //    with the same analytic Jacobian), the design's engine, kept available
 //    and benchmarked (docs/optimizer.md compares them).
-// Each starts warm and, failing |r| <= 1e-9, retries from (x^k, 0) and
-// (x^k, y_s).
+// Candidates, in order, each judged by the same residual (|r| <= 1e-9 wins):
+// the unconstrained minimizer x^k - B^-1 g; when one disc alone is violated
+// there, its closed form (the other block eliminated, a 2-D trust-region
+// problem on the disc's block); Newton from that minimizer projected onto the
+// violated constraints (multipliers by least squares); then from the previous
+// subproblem's (x, y), (x^k, 0) and (x^k, y_s); Levenberg-Marquardt last.
 #ifndef BISAC_CORE_SCA_SUBPROBLEM_H_
 #define BISAC_CORE_SCA_SUBPROBLEM_H_
 
