@@ -19,6 +19,7 @@
 #include "core/crb.h"
 #include "core/reference_solver.h"
 #include "core/robust_snr.h"
+#include "core/sca_subproblem.h"
 #include "core/scenario.h"
 #include "core/slot_problem.h"
 
@@ -837,6 +838,71 @@ TEST(ScaOptimizer, PriorAwareObjectiveMatchesReference) {
   }
   EXPECT_GE(solved, 100);
   std::printf("[pcrb] %d instances, worst gap to reference %+.3e\n", solved, worst);
+}
+
+// The convex subproblem (eq. 36) with the mobility discs only, solved by
+// SolveSubproblem (its closed-form candidates, then Newton or TinySolver)
+// against an independent reference: projected gradient on the model
+// g^T d + 1/2 d^T B d over the product of the unit discs (the projection is
+// exact block by block). B has condition number <= 10 by construction, so
+// with step 1/L the iterate error contracts by at least 1 - mu/L = 0.9 per
+// step: 3000 steps leave 0.9^3000 |x0 - x*| (< 1e-130), i.e. rounding only
+// (~1e-15). The solvers stop at a KKT residual of 1e-9 in units scaled by
+// |g| + |B| (and Newton goes on to 1e-13), so the budget on x is
+// cond * 1e-9 = 1e-8; asserted 1e-8. Which discs bind is counted so the test
+// cannot pass without exercising the single-disc closed form and the
+// iterative solver (both discs binding).
+TEST(ScaSubproblem, MobilityDiscsMatchProjectedGradient) {
+  Rng rng(20261215);
+  int one_binding = 0, two_binding = 0, none_binding = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    ConvexSubproblem sp;
+    sp.num_vars = rng.Index(2) == 0 ? 2 : 4;
+    const int nv = sp.num_vars;
+    // B = Q diag(lambda) Q^T, lambda in [1, 10], Q from a Gram-Schmidt of
+    // random vectors.
+    Mat4 q = Mat4::Zero();
+    for (int c = 0; c < nv; ++c) {
+      Vec4 v = Vec4::Zero();
+      for (int i = 0; i < nv; ++i) v[i] = rng.Uniform(-1.0, 1.0);
+      for (int k = 0; k < c; ++k) v -= v.dot(q.col(k)) * q.col(k);
+      q.col(c) = v.normalized();
+    }
+    Mat4 b = Mat4::Zero();
+    for (int c = 0; c < nv; ++c) b += rng.Uniform(1.0, 10.0) * q.col(c) * q.col(c).transpose();
+    sp.b = b;
+    for (int i = 0; i < nv; ++i) {
+      sp.x_k[i] = rng.Uniform(-0.6, 0.6);
+      sp.g[i] = rng.Uniform(-15.0, 15.0);
+    }
+    for (int m = 0; m < nv / 2; ++m) sp.discs[sp.num_discs++] = ScaledDisc{m, Vec2::Zero(), 1.0};
+    int solves = 0;
+    const SubproblemSolution newton =
+        SolveSubproblem(sp, KktVector::Zero(), SubproblemSolver::kNewton, &solves);
+    const SubproblemSolution ceres =
+        SolveSubproblem(sp, KktVector::Zero(), SubproblemSolver::kCeresTinySolver, &solves);
+    // Reference: projected gradient, step 1/10 (lambda_max <= 10).
+    Vec4 x = sp.x_k;
+    for (int it = 0; it < 3000; ++it) {
+      x.head(nv) -= 0.1 * (sp.g + sp.b * (x - sp.x_k)).head(nv);
+      for (int m = 0; m < nv / 2; ++m) {
+        const double r = x.segment<2>(2 * m).norm();
+        if (r > 1.0) x.segment<2>(2 * m) /= r;
+      }
+    }
+    int binding = 0;
+    for (int m = 0; m < nv / 2; ++m) binding += x.segment<2>(2 * m).norm() > 1.0 - 1e-9 ? 1 : 0;
+    (binding == 0 ? none_binding : binding == 1 ? one_binding : two_binding) += 1;
+    ASSERT_TRUE(newton.ok) << "trial " << trial;
+    ASSERT_TRUE(ceres.ok) << "trial " << trial;
+    EXPECT_LE((newton.x - x).norm(), 1e-8) << "trial " << trial << ", binding " << binding;
+    EXPECT_LE((ceres.x - x).norm(), 1e-8) << "trial " << trial << ", binding " << binding;
+  }
+  std::printf("[subproblem] 300 problems: %d with no disc binding, %d with one, %d with two\n",
+              none_binding, one_binding, two_binding);
+  EXPECT_GE(one_binding, 30);
+  EXPECT_GE(two_binding, 10);
+  EXPECT_GE(none_binding, 10);
 }
 
 }  // namespace
