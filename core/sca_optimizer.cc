@@ -80,6 +80,8 @@ class ScaRun {
 
  private:
   Iterate At(const UavPair& q) const;
+  Iterate TrialAt(const UavPair& q) const;
+  bool Complete(Iterate* it) const;
   bool Start(const UavPair& start, RunResult* res, Iterate* it) const;
   bool Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next) const;
   SubproblemSolution SolveLetter(ConvexSubproblem sp, const Iterate& it,
@@ -101,6 +103,24 @@ Iterate ScaRun::At(const UavPair& q) const {
   it.f = slot_.Objective(q, &it.J_f_x, hessian_ ? &it.H_f_x : nullptr);
   it.feasible = slot_.EnforcedFeasible(q);
   return it;
+}
+
+// A trial point: the objective value and feasibility only; the derivatives
+// are paid for once the step is accepted (Complete).
+Iterate ScaRun::TrialAt(const UavPair& q) const {
+  Iterate it;
+  it.q = q;
+  it.x = slot_.ToScaled(q);
+  it.f = slot_.Objective(q, nullptr, nullptr);
+  it.feasible = slot_.EnforcedFeasible(q);
+  return it;
+}
+
+// The derivatives of an accepted trial point (its f stays the value the
+// step was accepted on); false when they are not finite.
+bool ScaRun::Complete(Iterate* it) const {
+  const double f = slot_.Objective(it->q, &it->J_f_x, hessian_ ? &it->H_f_x : nullptr);
+  return std::isfinite(f) && std::isfinite(it->f) && it->J_f_x.allFinite();
 }
 
 void ScaRun::Record(const Iterate& it, RunResult* res) const {
@@ -173,14 +193,15 @@ bool ScaRun::Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next
       *tau *= 2.0;
       continue;
     }
-    *next = At(q_new);
-    const bool finite = std::isfinite(next->f) && next->J_f_x.allFinite();
+    *next = TrialAt(q_new);
     if (letter_) {
+      const bool finite = Complete(next);
       if (finite) *warm = sol.v;
       return finite;
     }
     const double f_ratio = next->f / it.f;
-    if (finite && Majorized(sp, next->x - it.x, f_ratio) && (!it.feasible || f_ratio <= 1.0)) {
+    if (std::isfinite(next->f) && Majorized(sp, next->x - it.x, f_ratio) &&
+        (!it.feasible || f_ratio <= 1.0) && Complete(next)) {
       *warm = sol.v;
       return true;
     }
@@ -209,6 +230,7 @@ double ScaRun::NextTau(double tau, const Iterate& it, const Iterate& next) const
 
 RunResult ScaRun::Run(const UavPair& start) const {
   RunResult res;
+  res.history.reserve(static_cast<std::size_t>(opt_.max_iterations) + 1);
   Iterate it;
   if (!Start(start, &res, &it)) return res;
   const Vec4 g0 = it.J_f_x / it.f;
@@ -424,21 +446,36 @@ void Finish(const SlotEvaluator& ev, const UavPair& result, bool converged,
     const auto end = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::scientific, 6);
     return std::string(buf, end.ptr);
   };
+  // Appended piece by piece into one reserved buffer (no temporaries).
   std::string& m = sum->message;
-  m = "sca ";
+  m.clear();
+  m.reserve(160);
+  m += "sca ";
   m += ToString(surrogate);
   m += ": ";
   m += ToString(sum->termination);
-  m += " after " + std::to_string(sum->iterations) + " iterations";
+  m += " after ";
+  m += std::to_string(sum->iterations);
+  m += " iterations";
   if (!sum->crb_history_m2.empty()) {
-    m += ", CRB " + sci(sum->crb_history_m2.front()) + " -> " + sci(sum->crb_m2) + " m^2";
+    m += ", CRB ";
+    m += sci(sum->crb_history_m2.front());
+    m += " -> ";
+    m += sci(sum->crb_m2);
+    m += " m^2";
   }
   if (!sum->feasible) {
     m += ", unmet ";
     m += ToString(sum->unmet);
-    m += " by " + sci(sum->max_violation_m) + " m";
+    m += " by ";
+    m += sci(sum->max_violation_m);
+    m += " m";
   }
-  if (sum->starts > 1) m += ", " + std::to_string(sum->starts) + " starts";
+  if (sum->starts > 1) {
+    m += ", ";
+    m += std::to_string(sum->starts);
+    m += " starts";
+  }
 }
 
 }  // namespace

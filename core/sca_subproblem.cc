@@ -116,20 +116,34 @@ bool SolveDense(double (*a)[kScaKktSize + 1], int n, double* x) {
 }
 
 // Solves J d = -r on the rows and columns of the live unknowns (the
-// padding rows are identity with zero residual: d = 0 there).
+// padding rows are identity with zero residual: d = 0 there). A constraint
+// row without x entries (an inactive constraint: y_j = 0, s_j > 0, so
+// d phi / d s = 0) is solved first, d_j = -r_j / J_jj, and its column moved
+// to the right-hand side: the dense solve keeps the binding set only.
 bool NewtonDirection(const KktMatrix& J, const KktVector& r, int nv, int nc, KktVector* d) {
+  d->setZero();
+  KktVector rhs = -r;
   int idx[kScaKktSize];
   int n = 0;
   for (int i = 0; i < nv; ++i) idx[n++] = i;
-  for (int j = 0; j < nc; ++j) idx[n++] = kScaMaxVars + j;
+  for (int j = 0; j < nc; ++j) {
+    const int row = kScaMaxVars + j;
+    bool decoupled = J(row, row) != 0.0;
+    for (int i = 0; i < nv && decoupled; ++i) decoupled = J(row, i) == 0.0;
+    if (!decoupled) {
+      idx[n++] = row;
+      continue;
+    }
+    (*d)[row] = rhs[row] / J(row, row);
+    for (int i = 0; i < nv; ++i) rhs[i] -= J(i, row) * (*d)[row];
+  }
   double a[kScaKktSize][kScaKktSize + 1];
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < n; ++k) a[i][k] = J(idx[i], idx[k]);
-    a[i][n] = -r[idx[i]];
+    a[i][n] = rhs[idx[i]];
   }
   double x[kScaKktSize];
   if (!SolveDense(a, n, x)) return false;
-  d->setZero();
   for (int i = 0; i < n; ++i) (*d)[idx[i]] = x[i];
   return d->allFinite();
 }
@@ -147,6 +161,126 @@ Vec4 UnconstrainedMinimizer(const ConvexSubproblem& p) {
   if (!SolveDense(a, n, d)) return Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
   for (int i = 0; i < n; ++i) x[i] += d[i];
   return x;
+}
+
+// The subproblem's solution when disc j is its only binding constraint, in
+// closed form (no KKT iteration): the other block's coordinates f, if any,
+// are eliminated (d_f = -B_ff^-1 (g_f + B_fb d_b)), leaving on the disc's
+// block b the trust-region problem
+//   minimize h^T d + 1/2 d^T S d  s.t. |z| = rho,  z = x^k_b + d - c,
+//   S = B_bb - B_bf B_ff^-1 B_fb,  h = g_b - B_bf B_ff^-1 g_f,
+// whose stationarity (S + mu I) z = S w - h (w = x^k_b - c, mu = y / rho)
+// fixes mu >= 0 by |z(mu)| = rho: Newton on 1/rho - 1/|z(mu)| from mu = 0
+// (monotone, Moré & Sorensen 1983). False when it does not apply; the
+// caller checks the result against every constraint by the KKT residual.
+bool SingleDiscSolution(const ConvexSubproblem& p, int j, KktVector* v) {
+  const ScaledDisc& disc = p.discs[j];
+  const int b = 2 * disc.block, f = 2 - b;  // f: the other block (nv = 4)
+  Mat2 S = p.b.block<2, 2>(b, b);
+  Vec2 h = p.g.segment<2>(b);
+  Mat2 K = Mat2::Zero();  // B_ff^-1 B_fb
+  Vec2 k = Vec2::Zero();  // B_ff^-1 g_f
+  if (p.num_vars == 4) {
+    const Mat2 bff = p.b.block<2, 2>(f, f);
+    const double det = bff.determinant();
+    if (!(det > 0.0)) return false;
+    const Mat2 inv = (Mat2() << bff(1, 1), -bff(0, 1), -bff(1, 0), bff(0, 0)).finished() / det;
+    K = inv * p.b.block<2, 2>(f, b);
+    k = inv * p.g.segment<2>(f);
+    S -= p.b.block<2, 2>(b, f) * K;
+    h -= p.b.block<2, 2>(b, f) * k;
+  }
+  const Vec2 w = p.x_k.segment<2>(b) - disc.center;
+  const Vec2 rhs = S * w - h;
+  const double rho = disc.radius;
+  double mu = 0.0;
+  Vec2 z = Vec2::Zero();
+  for (int it = 0; it < 50; ++it) {
+    const double a = S(0, 0) + mu, c = S(1, 1) + mu, o = 0.5 * (S(0, 1) + S(1, 0));
+    const double det = a * c - o * o;
+    if (!(det > 0.0)) return false;
+    z = Vec2(c * rhs[0] - o * rhs[1], a * rhs[1] - o * rhs[0]) / det;
+    const Vec2 u = Vec2(c * z[0] - o * z[1], a * z[1] - o * z[0]) / det;  // (S + mu I)^-1 z
+    const double zn = z.norm();
+    if (it == 0 && !(zn > rho)) return false;  // the disc does not bind
+    const double step = (zn - rho) / rho * zn * zn / z.dot(u);  // -phi / phi'
+    if (!std::isfinite(step)) return false;
+    mu += step;
+    if (std::abs(step) <= 1e-15 * mu) break;
+  }
+  if (!(mu >= 0.0)) return false;
+  const Vec2 d_b = z - w;
+  v->setZero();
+  v->head<kScaMaxVars>() = p.x_k;
+  v->segment<2>(b) += d_b;
+  if (p.num_vars == 4) v->segment<2>(f) -= k + K * d_b;
+  (*v)[kScaMaxVars + j] = mu * rho;
+  return v->allFinite();
+}
+
+// A start for the KKT solve when the unconstrained minimizer x_u violates
+// some constraints (a guess of the binding set): x_u moved onto the violated
+// ones by cyclic projections (discs radially, half-planes orthogonally), and
+// the multipliers of the constraints it was moved onto from stationarity,
+// g + B (x - x^k) = sum_j y_j grad s_j(x), by least squares (clamped >= 0).
+// Where the guess is right, Newton converges from here in a few steps;
+// otherwise the caller's other starts follow.
+KktVector ProjectedStart(const ConvexSubproblem& p, const Vec4& x_u) {
+  const int nv = p.num_vars, nc = p.NumConstraints();
+  Vec4 x = x_u;
+  bool active[kScaMaxConstraints] = {};
+  for (int round = 0; round < 8; ++round) {
+    bool moved = false;
+    for (int j = 0; j < nc; ++j) {
+      Vec4 grad;
+      double curvature;
+      int block;
+      const double s = p.Slack(j, x, &grad, &curvature, &block);
+      if (s >= 0.0) continue;
+      active[j] = moved = true;
+      if (j < p.num_discs) {
+        const ScaledDisc& d = p.discs[j];
+        const Vec2 e = x.segment<2>(2 * d.block) - d.center;
+        const double en = e.norm();
+        if (en > 0.0) x.segment<2>(2 * d.block) = d.center + (d.radius / en) * e;
+      } else {
+        x -= s * grad;  // |a| = 1: onto a^T x = b
+      }
+    }
+    if (!moved) break;
+  }
+  KktVector v = KktVector::Zero();
+  v.head<kScaMaxVars>() = x;
+  // Normal equations (G^T G + ridge) y = G^T (g + B (x - x^k)) over the
+  // active columns G = [grad s_j].
+  int cols[kScaMaxConstraints];
+  Vec4 grads[kScaMaxConstraints];
+  int m = 0;
+  for (int j = 0; j < nc; ++j) {
+    if (!active[j]) continue;
+    double curvature;
+    int block;
+    p.Slack(j, x, &grads[m], &curvature, &block);
+    cols[m++] = j;
+  }
+  const Vec4 rhs = p.g + p.b * (x - p.x_k);
+  double a[kScaKktSize][kScaKktSize + 1];
+  // Plain loops over the first nv entries (GCC 12 warns, -Warray-bounds, a
+  // false positive, on Eigen's vectorized dot of a dynamic head of a Vec4).
+  auto dot = [nv](const Vec4& u, const Vec4& w) {
+    double sum = 0.0;
+    for (int i = 0; i < nv; ++i) sum += u[i] * w[i];
+    return sum;
+  };
+  for (int i = 0; i < m; ++i) {
+    for (int k = 0; k < m; ++k) a[i][k] = dot(grads[i], grads[k]) + (i == k ? 1e-14 : 0.0);
+    a[i][m] = dot(grads[i], rhs);
+  }
+  double y[kScaKktSize];
+  if (m > 0 && SolveDense(a, m, y)) {
+    for (int i = 0; i < m; ++i) v[kScaMaxVars + cols[i]] = std::max(y[i], 0.0);
+  }
+  return v;
 }
 
 // Semismooth Newton on r(v) = 0 with Armijo backtracking on 1/2 |r|^2
@@ -230,73 +364,116 @@ double ConvexSubproblem::Slack(int j, const Vec4& x, Vec4* grad, double* curvatu
   return h.a.dot(x) - h.b;
 }
 
+namespace {
+
+// The candidates of one subproblem, each judged by the same KKT residual;
+// the best is kept.
+class KktCandidates {
+ public:
+  KktCandidates(const ConvexSubproblem& p, SubproblemSolver solver, int* solves)
+      : p_(p), residual_(p), solver_(solver), solves_(solves) {}
+
+  const SubproblemSolution& best() const { return best_; }
+  double y_scale() const { return residual_.y_scale(); }
+
+  // Keeps v when its residual is the smallest so far.
+  void Score(const KktVector& v) {
+    KktVector r;
+    if (!residual_(v.data(), r.data(), nullptr) || !v.allFinite()) return;
+    const double res = r.lpNorm<Eigen::Infinity>();
+    if (res < best_.kkt_residual) {
+      best_.kkt_residual = res;
+      best_.v = v;
+      best_.x = v.head<kScaMaxVars>();
+      best_.ok = res <= kKktTolerance;
+    }
+  }
+  // A solver run from v, then scored.
+  void Attempt(KktVector v, SubproblemSolver solver) {
+    if (solver == SubproblemSolver::kNewton) {
+      NewtonSolve(residual_, p_.num_vars, p_.NumConstraints(), &v);
+    } else {
+      CeresSolve(residual_, &v);
+    }
+    ++*solves_;
+    Score(v);
+  }
+  void Attempt(const KktVector& v) { Attempt(v, solver_); }
+  // Starts 1-3 of docs/optimizer.md: the unconstrained minimizer, the
+  // single-disc closed form, the projected start. True when one solved it.
+  bool Structured();
+
+ private:
+  const ConvexSubproblem& p_;
+  const KktResidual residual_;
+  const SubproblemSolver solver_;
+  int* const solves_;
+  SubproblemSolution best_;
+};
+
+bool KktCandidates::Structured() {
+  const int nv = p_.num_vars, nc = p_.NumConstraints();
+  if (nv == 0) return false;
+  KktVector vu = KktVector::Zero();
+  vu.head<kScaMaxVars>() = UnconstrainedMinimizer(p_);
+  if (!vu.allFinite()) return false;
+  int violated = 0, disc = -1;
+  for (int j = 0; j < nc; ++j) {
+    Vec4 grad;
+    double curvature;
+    int block;
+    if (p_.Slack(j, vu.head<kScaMaxVars>(), &grad, &curvature, &block) < 0.0) {
+      ++violated;
+      disc = j;
+    }
+  }
+  if (violated == 0) {
+    ++*solves_;
+    Score(vu);  // exact up to rounding: no solver run needed
+    if (!best_.ok) Attempt(vu);
+    return best_.ok;
+  }
+  KktVector vd;
+  if (violated == 1 && disc < p_.num_discs && SingleDiscSolution(p_, disc, &vd)) {
+    ++*solves_;
+    Score(vd);
+    if (best_.ok) return true;
+  }
+  Attempt(ProjectedStart(p_, vu.head<kScaMaxVars>()));
+  return best_.ok;
+}
+
+}  // namespace
+
 SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& warm,
                                    SubproblemSolver solver, int* solves) {
-  // (solver is switched to TinySolver for Newton's last resort below.)
-  const KktResidual residual(p);
-  SubproblemSolution best;
-  auto attempt = [&](KktVector v) {
-    if (solver == SubproblemSolver::kNewton) {
-      NewtonSolve(residual, p.num_vars, p.NumConstraints(), &v);
-    } else {
-      CeresSolve(residual, &v);
-    }
-    ++*solves;
-    KktVector r;
-    if (!residual(v.data(), r.data(), nullptr) || !v.allFinite()) return;
-    const double res = r.lpNorm<Eigen::Infinity>();
-    if (res < best.kkt_residual) {
-      best.kkt_residual = res;
-      best.v = v;
-      best.x = v.head<kScaMaxVars>();
-      best.ok = res <= kKktTolerance;
-    }
-  };
+  KktCandidates c(p, solver, solves);
+  if (c.Structured()) return c.best();
+  // Start 4: the previous subproblem's (x, y) (padding reset), then cold.
   KktVector v0 = warm;
   v0.segment(p.num_vars, kScaMaxVars - p.num_vars) =
       p.x_k.segment(p.num_vars, kScaMaxVars - p.num_vars);
   v0.tail(kScaMaxConstraints - p.NumConstraints()).setZero();
   const KktVector warm_start = v0;
-  // The unconstrained minimizer x^k - B^-1 g: the solution when it meets
-  // every constraint (y = 0); checked by the same residual.
-  const int nv = p.num_vars, nc = p.NumConstraints();
-  if (nv > 0) {
-    KktVector vu = KktVector::Zero();
-    vu.head<kScaMaxVars>() = UnconstrainedMinimizer(p);
-    bool inside = vu.allFinite();
-    for (int j = 0; j < nc && inside; ++j) {
-      Vec4 grad;
-      double curvature;
-      int block;
-      if (p.Slack(j, vu.head<kScaMaxVars>(), &grad, &curvature, &block) < 0.0) {
-        inside = false;
-      }
-    }
-    if (inside) {
-      attempt(vu);
-      if (best.ok) return best;
-    }
-  }
-  attempt(v0);
-  if (!best.ok) {
+  c.Attempt(v0);
+  if (!c.best().ok) {
     v0.setZero();
     v0.head<kScaMaxVars>() = p.x_k;
-    attempt(v0);
+    c.Attempt(v0);
   }
-  if (!best.ok) {
+  if (!c.best().ok) {
     // Every multiplier positive (y = y_s): a strongly convex Lagrangian, from
     // which the iteration does not wander into y < 0 where it is concave.
-    v0.segment(kScaMaxVars, p.NumConstraints()).setConstant(residual.y_scale());
-    attempt(v0);
+    v0.segment(kScaMaxVars, p.NumConstraints()).setConstant(c.y_scale());
+    c.Attempt(v0);
   }
-  if (!best.ok && solver == SubproblemSolver::kNewton) {
+  if (!c.best().ok && solver == SubproblemSolver::kNewton) {
     // Newton's last resort: Levenberg-Marquardt from the warm start. Needed
     // by the letter's near-linear objective (tau -> 1e-6 |g|), where the
     // system is nearly degenerate and the undamped steps stall.
-    solver = SubproblemSolver::kCeresTinySolver;
-    attempt(warm_start);
+    c.Attempt(warm_start, SubproblemSolver::kCeresTinySolver);
   }
-  return best;
+  return c.best();
 }
 
 }  // namespace bisac
