@@ -5,6 +5,7 @@ add_library(bisac_core STATIC
   crb.cc
   episode.cc
   ekf.cc
+  covariance_floor.cc  # the tracker's eigenvalue floors, apart for compile cost (issue 11)
   measurement.cc
   motion.cc
   reference_solver.cc
@@ -34,3 +35,6 @@ target_include_directories(bisac_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_
 target_link_libraries(bisac_core
   PUBLIC Eigen3::Eigen bisac::random123 bisac::options
   PRIVATE Ceres::ceres)
+# Build cost (issue 11, item 5): Eigen/Core, which every unit includes (~2 s of CPU each),
+# is parsed once, into a precompiled header.
+target_precompile_headers(bisac_core PRIVATE <Eigen/Core>)

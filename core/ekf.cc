@@ -1,12 +1,11 @@
 #include "core/ekf.h"
 
-#include <algorithm>
-#include <cmath>
 #include <limits>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+
+#include "core/covariance_floor.h"
 
 namespace bisac {
 
@@ -16,47 +15,6 @@ Ekf::Ekf(const Scenario& s)
       tracker_(s.tracker),
       iekf_iterations_(s.tracker == Tracker::kIekf ? s.iekf_iterations : 1),
       iekf_step_tol_m_(s.iekf_step_tol_m) {}
-
-namespace {
-
-// Floors the eigenvalues of the symmetric *m at kCovarianceFloor * max(lambda_max, 0)
-// (DBL_MIN if that is 0) and rebuilds it symmetric.
-template <int N>
-void FloorEigenvalues(Eigen::Matrix<double, N, N>* m) {
-  using Matrix = Eigen::Matrix<double, N, N>;
-  const Eigen::SelfAdjointEigenSolver<Matrix> eig(*m);
-  double floor = kCovarianceFloor * std::max(eig.eigenvalues().maxCoeff(), 0.0);
-  if (!(floor > 0.0)) floor = std::numeric_limits<double>::min();
-  const Eigen::Matrix<double, N, 1> lambda = eig.eigenvalues().cwiseMax(floor);
-  *m = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
-  *m = 0.5 * (*m + m->transpose()).eval();
-}
-
-// The innovation covariance S = E M E^T + R of a slot whose two delay
-// gradients are (nearly) parallel -- UAVs and target on one line -- is a
-// rank-one matrix plus R; when R is below rounding level of that (huge SNRs
-// at the edges of the allowed range), S^-1 amplifies rounding noise into a
-// non-finite gain. S's eigenvalues are therefore floored at kCovarianceFloor
-// * lambda_max(S) whenever it is that ill-conditioned (chosen; issue 6). A
-// well-conditioned S -- every slot of the default scenario -- is untouched.
-bool FloorInnovationCovariance(Eigen::Matrix2d* s) {
-  const double a = (*s)(0, 0), c = (*s)(1, 1), b = 0.5 * ((*s)(0, 1) + (*s)(1, 0));
-  const double mid = 0.5 * (a + c), rad = std::hypot(0.5 * (a - c), b);
-  const double lambda_max = mid + rad, lambda_min = mid - rad;  // closed form, 2 x 2
-  if (!std::isfinite(lambda_max) || lambda_min >= kCovarianceFloor * lambda_max) return false;
-  *s = Eigen::Matrix2d{{a, b}, {b, c}};
-  FloorEigenvalues(s);
-  return true;
-}
-
-}  // namespace
-
-bool RepairCovariance(Cov4* m) {
-  // Non-finite: nothing to repair from; the caller's checks see it.
-  if (!m->allFinite() || Eigen::LLT<Cov4>(*m).info() == Eigen::Success) return false;
-  FloorEigenvalues(m);
-  return true;
-}
 
 Belief Ekf::Predict(const Belief& posterior) const {
   const Cov4& g = motion_.G();

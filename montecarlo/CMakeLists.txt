@@ -25,6 +25,10 @@ target_link_libraries(bisac_montecarlo
   PUBLIC bisac::core tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
          OpenMP::OpenMP_CXX fmt::fmt
   PRIVATE CLI11::CLI11)  # eval_command.cc: the eval options (issue 6)
+# Build cost (issue 11, item 5): the third-party headers most units include (nlohmann-json,
+# fmt, toml++, Eigen: 1-4 s of CPU each, per unit) are parsed once, into a precompiled header.
+target_precompile_headers(bisac_montecarlo PRIVATE
+  <nlohmann/json.hpp> <fmt/format.h> <toml++/toml.h> <Eigen/Core>)
 
 # The git commit for meta.json, taken at configure time ("unknown" outside a
 # git checkout).
@@ -59,5 +63,9 @@ if(BISAC_WITH_MPI)
   target_compile_definitions(bisac_montecarlo PUBLIC BISAC_WITH_MPI)
 endif()
 
-add_executable(bisac bisac_main.cc)
+# bisac_main.cc is compiled once (one of the costliest units, ~25 s CPU) and linked
+# both into `bisac` and into tests/' bisac_example_planner (issue 11, item 5).
+add_library(bisac_main OBJECT bisac_main.cc)
+target_link_libraries(bisac_main PRIVATE bisac::montecarlo CLI11::CLI11)
+add_executable(bisac $<TARGET_OBJECTS:bisac_main>)
 target_link_libraries(bisac PRIVATE bisac::montecarlo CLI11::CLI11)

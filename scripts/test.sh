@@ -16,8 +16,8 @@ if [ "${BISAC_ASAN_TESTS:-1}" != "0" ]; then
   ASAN_TARGETS=(bisac channel_test channel_error_test measurement_test crb_test robust_snr_test
     random_test scenario_test eval_command_test statistics_test campaign_test shard_test
     interrupt_test cli_bad_input_test faults_test scenario_campaign_fuzzer_replay
-    eval_args_fuzzer_replay)
-  ASAN_SUBSET='^(Channel|Crb|Measurement|RobustSnr|RandomStream|Scenario|Eval|HistogramTest|QuantileTest|RunningMeanTest|CampaignTest|ShardTest|MergeRejectsTest|InterruptTest|CliBadInput|FaultsTest|fuzz_replay)'
+    eval_args_fuzzer_replay sanitizer_canary)
+  ASAN_SUBSET='^(Channel|Crb|Measurement|RobustSnr|RandomStream|Scenario|Eval|HistogramTest|QuantileTest|RunningMeanTest|CampaignTest|ShardTest|MergeRejectsTest|InterruptTest|CliBadInput|FaultsTest|fuzz_replay|SanitizerCanary)'
   cmake --preset asan >/dev/null
   cmake --build build-asan -j"$(nproc)" --target "${ASAN_TARGETS[@]}"
   ctest --preset asan -j"$(nproc)" -R "$ASAN_SUBSET"

@@ -1,11 +1,32 @@
 # GoogleTest suites: one executable per file, registered with ctest.
 include(GoogleTest)
 
+# Build cost (issue 11, item 5; docs/performance.md, "Build cost of the test command"):
+# - the suites are test drivers, compiled at -O1 in Release (the code under test, the
+#   libraries, keeps -O3); -O3 made ekf_test.cc alone cost 64 s of CPU;
+# - the third-party and standard headers that most suites include (GoogleTest, Eigen,
+#   nlohmann-json: 5-7 s of CPU per unit) are precompiled once, in bisac_test_pch, and
+#   every suite reuses them. A precompiled header is used only with the flags it was made
+#   with, so the suites and bisac_test_pch share bisac_test_settings.
+function(bisac_test_settings target)
+  target_link_libraries(${target} PRIVATE bisac::core bisac::montecarlo GTest::gtest)
+  target_compile_definitions(${target} PRIVATE BISAC_BINARY_DIR="${PROJECT_BINARY_DIR}"
+                                               BISAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
+endfunction()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/bisac_test_pch.cc
+     CONTENT "// Host of the suites' precompiled headers (tests/CMakeLists.txt).\n")
+add_library(bisac_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/bisac_test_pch.cc)
+bisac_test_settings(bisac_test_pch)
+target_precompile_headers(bisac_test_pch PRIVATE
+  <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp>
+  <algorithm> <chrono> <cmath> <filesystem> <limits> <random> <sstream> <string> <vector>)
+
 function(bisac_add_test name)
   add_executable(${name} ${name}.cc ${ARGN})
-  target_link_libraries(${name} PRIVATE bisac::core bisac::montecarlo GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE BISAC_BINARY_DIR="${PROJECT_BINARY_DIR}"
-                                             BISAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  bisac_test_settings(${name})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  target_precompile_headers(${name} REUSE_FROM bisac_test_pch)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -95,7 +116,8 @@ endif()
 bisac_add_test(planner_test)
 bisac_add_test(geometric_planner_test)
 # docs/extending.md's example planner, linked into a bisac binary of its own.
-add_executable(bisac_example_planner ${PROJECT_SOURCE_DIR}/montecarlo/bisac_main.cc
+# (bisac_main.cc's object, compiled once for `bisac`: montecarlo/CMakeLists.txt.)
+add_executable(bisac_example_planner $<TARGET_OBJECTS:bisac_main>
                                      ${PROJECT_SOURCE_DIR}/examples/planner/toward_target_planner.cc)
 target_link_libraries(bisac_example_planner PRIVATE bisac::montecarlo CLI11::CLI11)
 bisac_add_test(example_planner_test)
@@ -131,3 +153,16 @@ bisac_add_test(resume_test)
 add_dependencies(resume_test bisac)  # runs the binary
 # Infeasibility policies (issue 12).
 bisac_add_test(infeasible_policy_test)
+# The sanitizer build's negative check (issue 11, item 5): with the preset's flags
+# (optimisation and debug level included), a heap-buffer overflow and a signed integer
+# overflow are still reported, with the source line. Sanitizer builds only.
+if(BISAC_SANITIZE)
+  add_executable(sanitizer_canary sanitizer_canary.cc)
+  target_link_libraries(sanitizer_canary PRIVATE bisac::options)
+  add_test(NAME SanitizerCanary.HeapBufferOverflow COMMAND sanitizer_canary heap 4)
+  set_tests_properties(SanitizerCanary.HeapBufferOverflow PROPERTIES
+    PASS_REGULAR_EXPRESSION "AddressSanitizer: heap-buffer-overflow.*sanitizer_canary.cc:[0-9]+")
+  add_test(NAME SanitizerCanary.SignedIntegerOverflow COMMAND sanitizer_canary int 1)
+  set_tests_properties(SanitizerCanary.SignedIntegerOverflow PROPERTIES
+    PASS_REGULAR_EXPRESSION "sanitizer_canary.cc:[0-9]+:[0-9]+: runtime error: signed integer overflow")
+endif()
