@@ -160,8 +160,11 @@ if(BISAC_SANITIZE)
   add_executable(sanitizer_canary sanitizer_canary.cc)
   target_link_libraries(sanitizer_canary PRIVATE bisac::options)
   add_test(NAME SanitizerCanary.HeapBufferOverflow COMMAND sanitizer_canary heap 4)
+  # abort_on_error=0: the report ends the process by exit(1), not by abort(), which ctest
+  # would count as a failure whatever the output says.
   set_tests_properties(SanitizerCanary.HeapBufferOverflow PROPERTIES
-    PASS_REGULAR_EXPRESSION "AddressSanitizer: heap-buffer-overflow.*sanitizer_canary.cc:[0-9]+")
+    PASS_REGULAR_EXPRESSION "AddressSanitizer: heap-buffer-overflow.*sanitizer_canary.cc:[0-9]+"
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0")
   add_test(NAME SanitizerCanary.SignedIntegerOverflow COMMAND sanitizer_canary int 1)
   set_tests_properties(SanitizerCanary.SignedIntegerOverflow PROPERTIES
     PASS_REGULAR_EXPRESSION "sanitizer_canary.cc:[0-9]+:[0-9]+: runtime error: signed integer overflow")
