@@ -45,20 +45,28 @@ TEST(ResumeTest, TwentySigkillsAtRandomMomentsThenResumeGiveTheUninterruptedByte
   // work. Every other process checkpoints after every block (so that kills
   // make progress on any machine), the others every 0.02 s. A process that
   // finishes before its kill is checked like the end, and a new campaign
-  // (folder) starts.
+  // (folder) starts. On a loaded machine a process may start more slowly than
+  // the reference did, so that its kill lands before its first checkpoint:
+  // each such kill stretches the later delays by 1.5 (the draws stay seeded),
+  // so resume is exercised on any machine and the count below still fails
+  // when resume recovers nothing.
   std::mt19937 rng(15);
   std::uniform_int_distribution<long long> delay_ms(5, std::max<long long>(60, ref_ms / 4));
+  double delay_scale = 1.0;
   int kills = 0, completed = 0, resumed_with_work = 0;
   std::string out = dir / "run0";
-  for (int round = 0; kills < 20 && round < 200; ++round) {
+  for (int round = 0; (kills < 20 || resumed_with_work < 5) && round < 200; ++round) {
     const std::string threads = std::to_string(1 + rng() % 2);
     const std::string every = rng() % 2 == 0 ? "0.000001" : "0.02";
+    const auto after = std::chrono::milliseconds(
+        static_cast<long long>(static_cast<double>(delay_ms(rng)) * delay_scale));
     const RunResult f = RunAndSignal({"run", file, "--out", out, "--threads", threads, "--quiet",
                                       "--checkpoint-every", every, "--resume"},
-                                     dir.path(), SIGKILL, std::chrono::milliseconds(delay_ms(rng)));
+                                     dir.path(), SIGKILL, after);
     if (RecoveredTrials(f.err) > 0) ++resumed_with_work;
     if (f.status == 128 + SIGKILL) {
       ++kills;
+      if (!std::filesystem::exists(out + "/" + kCheckpointName)) delay_scale *= 1.5;
       continue;
     }
     ASSERT_EQ(f.status, 0) << f.err;
@@ -75,7 +83,7 @@ TEST(ResumeTest, TwentySigkillsAtRandomMomentsThenResumeGiveTheUninterruptedByte
   EXPECT_FALSE(HasTemporaryFiles(out));
   std::cout << "  " << kills << " SIGKILLs, " << completed << " campaign(s) completed between them, "
             << resumed_with_work << " resume(s) recovered trials (reference run " << ref_ms
-            << " ms)\n";
+            << " ms, kill delays stretched " << delay_scale << "x)\n";
   // Otherwise every kill came before the first checkpoint and resume was
   // never exercised.
   EXPECT_GE(resumed_with_work, 5);
