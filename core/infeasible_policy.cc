@@ -24,14 +24,33 @@ double HoldDistance_m(const SlotEvaluator& ev, const SlotPlan& plan) {
   return (plan.fixed.q1 - ev.problem().u_hat).norm();
 }
 
-// relaxed_threshold: best worst-case amplitude |h_hat|_best - eps lowered by
-// margin_db (SPEC section 4: worst-case SNR = Pt (|h_hat| - eps)^2 / sigma_c^2).
-std::optional<SlotProblem> Relaxed(const Scenario& s, const SlotEvaluator& ev, const SlotPlan& plan,
-                    double margin_db) {
-  const double best = ev.ChannelNorm(HoldDistance_m(ev, plan));
-  const double eps = ev.problem().eps;
+// relaxed_threshold's requirement: the best worst-case amplitude best - eps
+// lowered by margin_db (SPEC section 4: worst-case SNR = Pt (|h_hat| - eps)^2
+// / sigma_c^2); where the worst case is 0 everywhere (best <= eps), the best
+// nominal amplitude lowered by margin_db.
+double RelaxedNorm(double best, double eps, double margin_db) {
   const double factor = std::pow(10.0, -margin_db / 20.0);
-  const double a = best > eps ? eps + (best - eps) * factor : best * factor;
+  return best > eps ? eps + (best - eps) * factor : best * factor;
+}
+
+// relaxed_threshold enforces min(gamma_c, Gamma_best - margin_db), Gamma_best
+// the best worst-case SNR UAV-1 can reach this slot: relaxed where the robust
+// constraint is out of reach (UAV-1 held), and also where it can be met only
+// with less than margin_db to spare, so that the enforced requirement, and the
+// geometry, are continuous across the feasibility boundary (a slot feasible by
+// a hair would otherwise confine UAV-1 to a disc of a few metres about u_hat,
+// where its range carries no horizontal information: the least_violation
+// collapse, measured at 40 dB in docs/optimizer.md).
+std::optional<SlotProblem> Relaxed(const Scenario& s, const SlotEvaluator& ev, const SlotPlan& plan,
+                                   double margin_db) {
+  const double eps = ev.problem().eps;
+  if (plan.snr_held) {
+    return WithRequiredNorm(s, ev.problem(),
+                            RelaxedNorm(ev.ChannelNorm(HoldDistance_m(ev, plan)), eps, margin_db));
+  }
+  if (!plan.enforce_snr) return std::nullopt;
+  const double a = RelaxedNorm(ev.ChannelNorm(BestReachableDistance_m(ev)), eps, margin_db);
+  if (!(a < ev.required_channel_norm())) return std::nullopt;  // margin_db to spare
   return WithRequiredNorm(s, ev.problem(), a);
 }
 
@@ -41,12 +60,15 @@ std::optional<SlotProblem> RelaxedSnrProblem(const Scenario& scenario,
                                              const SlotEvaluator& ev,
                                              const SlotPlan& plan,
                                              const InfeasiblePolicyOptions& options) {
-  if (!plan.snr_held || !ev.snr_on()) return std::nullopt;
+  if (!ev.snr_on()) return std::nullopt;
+  if (options.policy == InfeasiblePolicy::kRelaxedThreshold) {
+    return Relaxed(scenario, ev, plan, options.margin_db);
+  }
+  if (!plan.snr_held) return std::nullopt;
   switch (options.policy) {
     case InfeasiblePolicy::kLeastViolation:
-      return std::nullopt;
     case InfeasiblePolicy::kRelaxedThreshold:
-      return Relaxed(scenario, ev, plan, options.margin_db);
+      return std::nullopt;
     case InfeasiblePolicy::kNominal: {
       SlotProblem nominal = ev.problem();
       nominal.eps = 0.0;

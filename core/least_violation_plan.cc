@@ -10,6 +10,21 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// How far each UAV can move this slot [m] (0: held).
+struct StepRadii {
+  bool free1 = false, free2 = false;
+  double r1 = 0.0, r2 = 0.0;
+};
+
+StepRadii StepRadiiOf(const SlotProblem& prob) {
+  StepRadii out;
+  out.free1 = prob.move_uav1 && prob.max_step_m > 0.0;
+  out.free2 = prob.move_uav2 && prob.max_step_m > 0.0;
+  out.r1 = out.free1 ? prob.max_step_m : 0.0;
+  out.r2 = out.free2 ? prob.max_step_m : 0.0;
+  return out;
+}
+
 // Intersections of the circles (c0, r0) and (c1, r1).
 std::vector<Vec2> CircleIntersections(const Vec2& c0, double r0, const Vec2& c1,
                                       double r1) {
@@ -73,12 +88,21 @@ Vec2 UnitOr(const Vec2& v, const Vec2& fallback) {
   return Vec2(1.0, 0.0);
 }
 
+double BestReachableDistance_m(const SlotEvaluator& ev) {
+  const SlotProblem& prob = ev.problem();
+  const StepRadii step = StepRadiiOf(prob);
+  const Vec2 apart = UnitOr(prob.previous.q1 - prob.previous.q2, Vec2(1.0, 0.0));
+  const DistanceRange range = ReachableDistances(prob, step.r1, step.r2, apart);
+  if (ev.disc().is_disc) return range.lo;
+  return ev.ChannelNorm(range.hi) > ev.ChannelNorm(range.lo) ? range.hi : range.lo;
+}
+
 SlotPlan LeastViolationPlan(const SlotEvaluator& ev) {
   const SlotProblem& prob = ev.problem();
-  const double step = prob.max_step_m, dmin = prob.min_separation_m;
-  const bool free1 = prob.move_uav1 && step > 0.0;
-  const bool free2 = prob.move_uav2 && step > 0.0;
-  const double r1 = free1 ? step : 0.0, r2 = free2 ? step : 0.0;
+  const double dmin = prob.min_separation_m;
+  const StepRadii step = StepRadiiOf(prob);
+  const bool free1 = step.free1, free2 = step.free2;
+  const double r1 = step.r1, r2 = step.r2;
   SlotPlan plan;
   plan.free = {free1, free2};
   plan.fixed = prob.previous;

@@ -23,6 +23,13 @@ namespace bisac {
 
 SlotPlan LeastViolationPlan(const SlotEvaluator& evaluator);
 
+// The horizontal distance to u_hat [m] at which UAV-1 reaches the largest
+// |h_hat| over the set LeastViolationPlan searches (its mobility disc minus
+// the exclusion disc around UAV-2 that keeps separation possible): the
+// nearest reachable distance when the feasible set is a disc (|h_hat|(d)
+// decreasing), else the better of the nearest and the farthest.
+double BestReachableDistance_m(const SlotEvaluator& evaluator);
+
 // v / |v|, else fallback / |fallback|, else (1, 0).
 Vec2 UnitOr(const Vec2& v, const Vec2& fallback);
 

@@ -46,7 +46,7 @@ enum class Objective {
 // robust SNR constraint cannot be met (core/infeasible_policy.h).
 enum class InfeasiblePolicy {
   kLeastViolation,    // UAV-1 held at the point of least SNR violation.
-  kRelaxedThreshold,  // gamma_c -> best reachable worst-case SNR - margin.
+  kRelaxedThreshold,  // gamma_c -> min(gamma_c, best reachable worst-case SNR - margin).
   kNominal,           // eps = 0 constraint, else relaxed_threshold.
   kDistanceSlack,     // the disc |q1 - u_hat| <= r_least_violation + slack.
 };
@@ -164,8 +164,10 @@ struct Scenario {
   // crb: the letter's eq. 24.
   Objective objective = Objective::kCrb;
   // SPEC section 5, "Infeasibility policy" (core/infeasible_policy.h);
-  // least_violation: today's behaviour. Chosen (issue 12).
-  InfeasiblePolicy infeasible_policy = InfeasiblePolicy::kLeastViolation;
+  // relaxed_threshold: chosen by measurement (issue 12; docs/optimizer.md):
+  // the only policy with no diverged trial and outage within (1 - p) plus the
+  // infeasible share at every gamma_c. least_violation is the letter's.
+  InfeasiblePolicy infeasible_policy = InfeasiblePolicy::kRelaxedThreshold;
   // relaxed_threshold (and nominal's fallback): the margin below the best
   // reachable worst-case SNR [dB], in [0, 300].
   double infeasible_margin_db = 1.0;

@@ -131,3 +131,4 @@ bisac_add_test(resume_test)
 add_dependencies(resume_test bisac)  # runs the binary
 # Infeasibility policies (issue 12).
 bisac_add_test(infeasible_policy_test)
+bisac_add_test(robust_guarantee_test)

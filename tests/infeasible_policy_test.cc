@@ -6,10 +6,13 @@
 #include "core/infeasible_policy.h"
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "core/channel.h"
+#include "core/episode.h"
 #include "core/sca_optimizer.h"
 #include "core/scenario.h"
 #include "core/slot_problem.h"
@@ -143,6 +146,108 @@ TEST(InfeasiblePolicy, FeasibleSlotsAreUntouched) {
     EXPECT_EQ(q.q1, q_lv.q1);
     EXPECT_EQ(q.q2, q_lv.q2);
     EXPECT_TRUE(sum.feasible);
+  }
+}
+
+// The feasibility boundary: ZenithMisses with eps lowered until the zenith
+// meets the robust constraint with 0.5 dB to spare (feasible, disc radius of
+// a few metres). relaxed_threshold enforces min(gamma_c, Gamma_best - 1 dB),
+// Gamma_best the best reachable worst-case SNR (SPEC section 4's closed
+// form): here 0.5 dB below gamma_c, so UAV-1 leaves the tiny disc and the slot
+// is flagged, missing gamma_c by at most 0.5 dB; least_violation meets the
+// constraint inside the disc.
+SlotProblem ZenithMeetsBy(const Scenario& s, double spare_db) {
+  SlotProblem p = ZenithMisses(s);
+  const ChannelModel ch(s);
+  const double sqrt_t = std::sqrt(DbToLinear(40.0) * ch.comm_noise_w() / ch.tx_power_w());
+  p.eps = NormAt(s, 0.0) - sqrt_t * std::pow(10.0, spare_db / 20.0);
+  return p;
+}
+
+double WorstCaseSnrDb(const Scenario& s, double r_m, double eps) {
+  const ChannelModel ch(s);
+  const double a = NormAt(s, r_m) - eps;
+  return 10.0 * std::log10(a * a * ch.tx_power_w() / ch.comm_noise_w());
+}
+
+TEST(InfeasiblePolicy, RelaxedThresholdRelaxesSlotsMetWithLessThanItsMargin) {
+  const Scenario s;  // infeasible_margin_db = 1
+  const SlotProblem p = ZenithMeetsBy(s, 0.5);
+  ScaSummary lv, rt;
+  const UavPair q_lv = SolveWith(s, InfeasiblePolicy::kLeastViolation, p, &lv);
+  const UavPair q_rt = SolveWith(s, InfeasiblePolicy::kRelaxedThreshold, p, &rt);
+  ASSERT_TRUE(lv.feasible) << lv.message;
+  const double r_lv = (q_lv.q1 - p.u_hat).norm(), r_rt = (q_rt.q1 - p.u_hat).norm();
+  EXPECT_GE(WorstCaseSnrDb(s, r_lv, p.eps), 40.0 - 1e-6);
+  EXPECT_FALSE(rt.feasible);
+  EXPECT_EQ(rt.unmet, SlotConstraint::kSnr);
+  EXPECT_GT(rt.max_violation_m, 0.0);
+  const double worst = WorstCaseSnrDb(s, r_rt, p.eps);
+  EXPECT_LT(worst, 40.0);
+  EXPECT_GE(worst, 40.0 - 0.5 - 1e-6);  // Gamma_best - 1 dB = gamma_c - 0.5 dB
+  EXPECT_GT(r_rt, r_lv + 1.0);          // the 0.5 dB buys metres of geometry
+  EXPECT_LT(rt.crb_m2, lv.crb_m2);
+}
+
+// Continuity across the boundary: UAV-1's distance from u_hat under
+// relaxed_threshold moves by less than 0.1 m when eps crosses the point where
+// the zenith meets the robust constraint exactly (+-0.01 dB). The
+// rule that relaxed only out-of-reach slots jumped from 13.7 m to 0.73 m
+// there; least_violation goes to the zenith on the infeasible side.
+TEST(InfeasiblePolicy, RelaxedThresholdIsContinuousAcrossTheFeasibilityBoundary) {
+  const Scenario s;
+  ScaSummary below, above;
+  const SlotProblem p_below = ZenithMeetsBy(s, -0.01), p_above = ZenithMeetsBy(s, 0.01);
+  const UavPair q_below = SolveWith(s, InfeasiblePolicy::kRelaxedThreshold, p_below, &below);
+  const UavPair q_above = SolveWith(s, InfeasiblePolicy::kRelaxedThreshold, p_above, &above);
+  const double r_below = (q_below.q1 - p_below.u_hat).norm();
+  const double r_above = (q_above.q1 - p_above.u_hat).norm();
+  EXPECT_GT(r_below, 1.0);
+  EXPECT_NEAR(r_above, r_below, 0.1);
+}
+
+// The trace says which constraint was missed and by how much, for every
+// policy: a closed-loop episode at 40 dB (psi of the 25 dB calibration, so
+// almost every slot is out of reach, some within the margin). At every slot
+// n >= 2: feasible <=> unmet = none <=> violation_m = 0, and an infeasible
+// slot misses the robust SNR (not mobility or separation) by violation_m > 0
+// metres and by gamma_c - snr_worst_db > 0 dB (the worst-case SNR at the
+// point flown); a feasible one meets gamma_c to the contract's tolerance.
+// (least_violation: see the comment in the loop.)
+TEST(InfeasiblePolicy, TraceFlagsTheUnmetConstraintAndByHowMuchForEveryPolicy) {
+  for (InfeasiblePolicy policy : {InfeasiblePolicy::kLeastViolation,
+                                  InfeasiblePolicy::kRelaxedThreshold, InfeasiblePolicy::kNominal,
+                                  InfeasiblePolicy::kDistanceSlack}) {
+    SCOPED_TRACE(std::string(ToString(policy)));
+    Scenario s;
+    s.snr_threshold_db = 40.0;
+    s.psi = 3.32e-7;
+    s.infeasible_policy = policy;
+    int infeasible = 0;
+    for (std::uint64_t trial = 0; trial < 3; ++trial) {
+      const std::vector<SlotRecord> rec = Episode(s, SchemeConfig{"maneuverable"}).Run(7, trial);
+      for (const SlotRecord& r : rec) {
+        if (r.slot < 2) continue;
+        SCOPED_TRACE("trial " + std::to_string(trial) + " slot " + std::to_string(r.slot));
+        if (r.feasible) {
+          EXPECT_EQ(r.unmet, SlotConstraint::kNone);
+          EXPECT_EQ(r.violation_m, 0.0);
+          EXPECT_GE(r.snr_worst_db, 40.0 - 1e-6);
+        } else {
+          ++infeasible;
+          EXPECT_NE(r.unmet, SlotConstraint::kNone);
+          EXPECT_LT(r.snr_worst_db, 40.0);  // the dB shortfall gamma_c - snr_worst_db > 0
+          if (policy == InfeasiblePolicy::kLeastViolation) continue;
+          // least_violation holds UAV-1 at the zenith, where violation_m =
+          // |q1 - u_hat| = 0 and SlotViolations::Worst() may then name a
+          // rounding-level (1e-15 m) mobility excess; the relaxing policies
+          // keep UAV-1 off the zenith, so the metres are informative.
+          EXPECT_EQ(r.unmet, SlotConstraint::kSnr);
+          EXPECT_GT(r.violation_m, 0.0);
+        }
+      }
+    }
+    EXPECT_GT(infeasible, 3 * 29 / 2);  // the constraint binds: most slots miss it
   }
 }
 

@@ -164,6 +164,11 @@ const CaseSet& Cases() {
     Rng rng(20240611);
     const ReferenceSolver reference(s);
     ScaOptions prox = ScaOptions::FromScenario(s);
+    // Every instance is feasible (the reference finds a point) and the SCA is
+    // compared with the reference on the original problem: least_violation
+    // enforces it wherever it can be met, while the default relaxed_threshold
+    // relaxes slots met with less than its margin to spare (2 of the 400).
+    prox.infeasible.policy = InfeasiblePolicy::kLeastViolation;
     ScaOptions letter = prox;
     letter.surrogate = ScaSurrogate::kLetter;
     const ScaOptimizer sca_prox(s, prox), sca_letter(s, letter);
@@ -399,7 +404,10 @@ TEST(ScaOptimizer, UnreachableSnrFliesTowardTarget) {
 }
 
 TEST(ScaOptimizer, SnrAndSeparationConflictKeepsSeparation) {
-  const Scenario s;
+  // least_violation's point (the brute force below); relaxed_threshold's is
+  // in infeasible_policy_test.
+  Scenario s;
+  s.infeasible_policy = InfeasiblePolicy::kLeastViolation;
   // UAV-2 held 5 m from u_hat; the SNR disc (r_max = 20 m) lies within d_min
   // of it, so every SNR-feasible q1 would collide.
   SlotProblem p = BaseSlot();
