@@ -41,3 +41,7 @@ PY=$(bash scripts/find_python.sh)
 echo "== the planners campaign (montecarlo/campaigns/planners.toml): crb vs pcrb, geometric"
 "$BISAC" run montecarlo/campaigns/planners.toml --out results/planners
 "$PY" results/plot_planners.py --run results/planners --out results
+
+echo "== the infeasibility policies (montecarlo/campaigns/infeasible_policies.toml): outage against RMSE"
+"$BISAC" run montecarlo/campaigns/infeasible_policies.toml --trials 1000 --out results/infeasible_policies
+"$PY" results/plot_policies.py --run results/infeasible_policies --out results
