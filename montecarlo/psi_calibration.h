@@ -7,7 +7,20 @@
 //
 //   run `trials` episodes with psi_k; q_k = p-quantile of r over their slots;
 //   stop when |q_k - psi_k| < tol psi_k (tol = 1 %): the result is psi_k, the
-//   value the episodes were run with; otherwise psi_{k+1} = q_k.
+//   value the episodes were run with; otherwise psi_{k+1} = q_k. Where the
+//   robust constraint binds (gamma_c >= 35 dB by default) the map can slope
+//   at -1 or steeper and the plain iteration can fall into a 2-cycle that
+//   never meets the tolerance (measured: 2.24e-7 <-> 3.83e-7 at 40 dB, 12
+//   slots, 100 trials). When g = q - psi has changed sign twice in a row
+//   without shrinking (|g_k| >= |g_{k-2}|), the latest psi with g > 0 and
+//   the latest with g < 0 bracket the fixed point, and from then on psi_{k+1}
+//   is the midpoint of the bracket, narrowed to the half whose ends still
+//   straddle it (bisection). A plain iteration that converges monotonically
+//   or with contracting oscillations is followed step for step (the base
+//   scenario, 25 dB; 35, 38 and 40 dB of the paper campaign). The fixed point
+//   need not be unique where the constraint binds (at 40 dB the paper
+//   scenario has one near 2.76e-7 and one near 3.56e-7): the search returns
+//   the one it reaches from the scenario's psi.
 //
 // The reported coverage is P(|dh| <= eps) on the slots of the final run (eps
 // = psi_k |M|_F as the episodes used it), with its standard error clustered by
@@ -42,6 +55,7 @@ struct PsiCalibrationOptions {
   double rel_tolerance = 0.01;  // stop when psi changes by less than 1 %
   const std::atomic<int>* stop = nullptr;  // interrupt flag (may be null)
   ProgressMeter* progress = nullptr;       // may be null
+  std::string progress_label;              // prefixes the progress stage ("point 2/7 ...")
 
   bool IsValid(std::string* why) const;
 };
@@ -67,6 +81,9 @@ struct PsiCalibration {
   std::vector<PsiIteration> iterations;
 
   nlohmann::json ToJson() const;
+  // The inverse of ToJson (doubles round-trip exactly through JSON); false
+  // with *why when a field is missing or of the wrong type.
+  static bool FromJson(const nlohmann::json& j, PsiCalibration* out, std::string* why);
 };
 
 // Calibrates psi for `scenario` (its psi is the starting value; its
