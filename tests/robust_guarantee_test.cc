@@ -10,8 +10,13 @@
 // out of reach and the policy decides what is flown.
 //
 // Setting: the default scenario at 40 dB, maneuverable scheme; psi
-// calibrated at 40 dB under the policy tested (SPEC section 3; 200 trials,
-// seed 41), then 300 trials scored out of sample (seed 40).
+// calibrated at 40 dB under relaxed_threshold, the default (SPEC section 3;
+// 200 trials, seed 41: 3.37e-7), then 300 trials scored out of sample (seed 40) with that
+// psi under each policy, so both fly the same channel-error bound. (Under
+// least_violation the fixed-point search itself finds another psi, 2.74e-7
+// at this seed, where eps ~ 1.1e-6 fits under the zenith and the constraint
+// is met in 96.6 % of the slots; there least_violation tracks too. The
+// comparison here is at the bound the default's calibration gives.)
 //
 // Error budget (the assertions, with what they would cost a healthy tracker):
 //  * diverged_trials (montecarlo/summary_writer: a trial whose error at some
@@ -52,17 +57,19 @@ constexpr int kTrials = 300;
 constexpr int kNumSlotsScored = 29;  // slots 2..30 of the default scenario
 
 // The maneuverable scheme's `all` row at 40 dB under `policy`, psi
-// calibrated at 40 dB under the same policy.
+// calibrated at 40 dB under relaxed_threshold (so that the test of the
+// default fails if the default becomes least_violation).
 SummaryRow RunAt40dB(InfeasiblePolicy policy) {
   Scenario s;
   s.snr_threshold_db = kGammaDb;
-  s.infeasible_policy = policy;
+  s.infeasible_policy = InfeasiblePolicy::kRelaxedThreshold;
   PsiCalibrationOptions copt;
   copt.trials = 200;
   copt.seed = 41;
   PsiCalibration cal;
   std::string why;
   EXPECT_EQ(CalibratePsi(s, copt, &cal, &why), RunStatus::kOk) << why;
+  s.infeasible_policy = policy;
   const std::string text = "trials = " + std::to_string(kTrials) +
                            "\nseed = 40\nschemes = [\"maneuverable\"]\n"
                            "[scenario]\nsnr_threshold_db = 40\npsi = " +
@@ -73,7 +80,7 @@ SummaryRow RunAt40dB(InfeasiblePolicy policy) {
   CampaignSummary sum;
   EXPECT_EQ(RunCampaign(c, RunOptions{}, &sum, &why), RunStatus::kOk) << why;
   const SummaryRow row = sum.points.at(0).schemes.at(0).All();
-  std::printf("  %s at %.0f dB: psi %.5g (%zu iterations, converged %d), RMSE %.4f m, "
+  std::printf("  %s at %.0f dB: psi %.5g (relaxed_threshold's: %zu iterations, converged %d), RMSE %.4f m, "
               "MSE/PCRB %.3f, diverged %llu of %d, outage %.4f +- %.4f, coverage %.4f +- "
               "%.4f, infeasible %.1f %%\n",
               std::string(ToString(policy)).c_str(), kGammaDb, cal.psi, cal.iterations.size(),
