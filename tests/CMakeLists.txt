@@ -153,6 +153,7 @@ bisac_add_test(resume_test)
 add_dependencies(resume_test bisac)  # runs the binary
 # Infeasibility policies (issue 12).
 bisac_add_test(infeasible_policy_test)
+bisac_add_test(robust_guarantee_test)
 # The sanitizer build's negative check (issue 11, item 5): with the preset's flags
 # (optimisation and debug level included), a heap-buffer overflow and a signed integer
 # overflow are still reported, with the source line. Sanitizer builds only.
