@@ -111,17 +111,23 @@ TEST(ResumeTest, SigintAndSigtermKeepACheckpointAndPrintTheCommandThatResumes) {
     const auto ref = RunBisac({"run", file, "--out", dir / "ref", "--quiet"}, dir.path());
     ASSERT_EQ(ref.status, 0) << ref.err;
     const auto ref_time = std::chrono::steady_clock::now() - t0;
-    const std::string out = dir / "out";
     // Stopped half-way (some blocks done); the first periodic checkpoint is
-    // 30 s away, so what is kept is the one written at the signal.
-    const std::string err_path = dir / "sig_stderr.txt";
-    Child child({BisacBinary(), "run", file, "--out", out, "--quiet", "--checkpoint-every", "30"},
-                err_path);
-    std::this_thread::sleep_for(ref_time / 2);
-    child.Signal(sig);
-    const int status = child.Wait(std::chrono::minutes(1));
-    const std::string err = ReadText(err_path);
-    if (status == 0) GTEST_SKIP() << "the run finished before the signal (a very fast machine)";
+    // 30 s away, so what is kept is the one written at the signal. A run that
+    // finishes before its signal (the reference ran under a load spike) is
+    // tried again, in a new folder, up to three times.
+    std::string out, err;
+    int status = 0;
+    for (int attempt = 0; attempt < 3 && status == 0; ++attempt) {
+      out = dir / ("out" + std::to_string(attempt));
+      const std::string err_path = dir / "sig_stderr.txt";
+      Child child({BisacBinary(), "run", file, "--out", out, "--quiet", "--checkpoint-every", "30"},
+                  err_path);
+      std::this_thread::sleep_for(ref_time / 2);
+      child.Signal(sig);
+      status = child.Wait(std::chrono::minutes(1));
+      err = ReadText(err_path);
+    }
+    if (status == 0) GTEST_SKIP() << "three runs finished before their signal (a very fast machine)";
     EXPECT_EQ(status, 128 + sig) << err;
     EXPECT_FALSE(std::filesystem::exists(out + "/summary.csv"));
     EXPECT_FALSE(HasTemporaryFiles(out));
