@@ -18,7 +18,7 @@
 //   BM_ReferenceSolve/<class>            the exhaustive reference solver
 //
 // Counters (per solve): sca_iters, subproblems (KKT solver runs),
-// starts; for whole solves crb_gap_mean / crb_gap_max = CRB / CRB_reference
+// starts, rejections (majorization rejections); for whole solves crb_gap_mean / crb_gap_max = CRB / CRB_reference
 // - 1 over the set (computed once, outside the timed loop), and
 // off_0.1pct = problems more than 0.1 % above the reference.
 #include <benchmark/benchmark.h>
@@ -91,7 +91,7 @@ void ScaBench(benchmark::State& state, ScaSurrogate surrogate, Class c, bool one
   }
   const ScaOptimizer sca(set.scenario, opt);
   std::size_t i = 0;
-  double iters = 0, subproblems = 0, starts = 0;
+  double iters = 0, subproblems = 0, starts = 0, rejections = 0;
   for (auto _ : state) {
     ScaSummary sum;
     UavPair q = sca.Solve(problems[i], &sum);
@@ -99,12 +99,15 @@ void ScaBench(benchmark::State& state, ScaSurrogate surrogate, Class c, bool one
     iters += sum.iterations;
     subproblems += sum.subproblem_solves;
     starts += sum.starts;
+    rejections += sum.majorization_rejections;
     i = (i + 1) % problems.size();
   }
   state.counters["sca_iters"] = benchmark::Counter(iters, benchmark::Counter::kAvgIterations);
   state.counters["subproblems"] =
       benchmark::Counter(subproblems, benchmark::Counter::kAvgIterations);
   state.counters["starts"] = benchmark::Counter(starts, benchmark::Counter::kAvgIterations);
+  state.counters["rejections"] =
+      benchmark::Counter(rejections, benchmark::Counter::kAvgIterations);
   state.counters["problems"] = static_cast<double>(problems.size());
   if (!one_step) {
     // CRB gap to the reference over the whole set (untimed).

@@ -165,7 +165,9 @@ SubproblemSolution ScaRun::SolveLetter(ConvexSubproblem sp, const Iterate& it,
 
 // One iteration: linearize at q^k, solve the subproblem, and accept the
 // step when the surrogate majorizes F there (and, from a feasible q^k, F
-// does not increase); else raise tau and solve again. False: no step.
+// does not increase); else raise tau and solve again. False: no step. The
+// proximal step's derivatives at q^{k+1} are left to the caller (Complete),
+// which needs them only when the run goes on.
 bool ScaRun::Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next) const {
   const ConvexSubproblem base = slot_.Linearize(it.q);
   const Vec4 g = it.J_f_x / it.f;
@@ -201,7 +203,7 @@ bool ScaRun::Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next
     }
     const double f_ratio = next->f / it.f;
     if (std::isfinite(next->f) && Majorized(sp, next->x - it.x, f_ratio) &&
-        (!it.feasible || f_ratio <= 1.0) && Complete(next)) {
+        (!it.feasible || f_ratio <= 1.0)) {
       *warm = sol.v;
       return true;
     }
@@ -257,13 +259,18 @@ RunResult ScaRun::Run(const UavPair& start) const {
     // Stopping (Algorithm 1): |F^{k+1} - F^k| <= eta |F^k| between two
     // iterates meeting the enforced constraints.
     const bool small_change = std::abs(next.f - it.f) <= opt_.rel_tolerance * std::abs(it.f);
-    const bool both_feasible = next.feasible && it.feasible;
-    tau = NextTau(tau, it, next);
-    it = next;
-    if (both_feasible && small_change) {
+    if (next.feasible && it.feasible && small_change) {
       res.converged = true;
       break;
     }
+    // The run goes on from q^{k+1}: its derivatives (the letter's step has
+    // them already). Not finite (overflow at a near-singular point): stop.
+    if (!letter_ && !Complete(&next)) {
+      res.converged = next.feasible;
+      break;
+    }
+    tau = NextTau(tau, it, next);
+    it = next;
   }
   return res;
 }

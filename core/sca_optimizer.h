@@ -37,8 +37,12 @@ struct ScaOptions {
   // What solves each subproblem's KKT system (sca_subproblem.h).
   SubproblemSolver subproblem_solver = SubproblemSolver::kNewton;
   // Hessian curvature: the first tau as a fraction of |grad F| (scaled,
-  // normalized units; 1 would be the first-order scheme's unit step).
-  double initial_tau_fraction = 1e-2;
+  // normalized units; 1 would be the first-order scheme's unit step). 0.3:
+  // at 1e-2 the first step from q^0 was rejected ~3 times per semi-dynamic
+  // slot (the positive part of the Hessian is nearly singular there), at
+  // 0.3 almost never, for ~0.4 more accepted iterations per maneuverable
+  // slot (docs/optimizer.md, "Initial tau").
+  double initial_tau_fraction = 0.3;
   // What is optimized where the robust SNR constraint cannot be met
   // (infeasible_policy.h; SPEC section 5, "Infeasibility policy").
   InfeasiblePolicyOptions infeasible;

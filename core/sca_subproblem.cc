@@ -148,18 +148,34 @@ bool NewtonDirection(const KktMatrix& J, const KktVector& r, int nv, int nc, Kkt
   return d->allFinite();
 }
 
-// The unconstrained minimizer x^k - B^-1 g of the subproblem's model.
+// The unconstrained minimizer x^k - B^-1 g of the subproblem's model, by a
+// Cholesky factorization of the leading n x n block of B (symmetric positive
+// definite: [H]_+ + tau I with tau > 0, sca_surrogate.h); NaN when B is not.
 Vec4 UnconstrainedMinimizer(const ConvexSubproblem& p) {
   const int n = p.num_vars;
-  double a[kScaKktSize][kScaKktSize + 1];
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < n; ++k) a[i][k] = p.b(i, k);
-    a[i][n] = -p.g[i];
+  double l[kScaMaxVars][kScaMaxVars] = {};
+  double z[kScaMaxVars] = {};
+  for (int j = 0; j < n; ++j) {
+    double d = p.b(j, j);
+    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
+    if (!(d > 0.0)) return Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
+    l[j][j] = std::sqrt(d);
+    for (int i = j + 1; i < n; ++i) {
+      double v = p.b(i, j);
+      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
+      l[i][j] = v / l[j][j];
+    }
+    double v = -p.g[j];  // forward substitution L z = -g
+    for (int k = 0; k < j; ++k) v -= l[j][k] * z[k];
+    z[j] = v / l[j][j];
   }
-  double d[kScaKktSize];
   Vec4 x = p.x_k;
-  if (!SolveDense(a, n, d)) return Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
-  for (int i = 0; i < n; ++i) x[i] += d[i];
+  for (int i = n - 1; i >= 0; --i) {  // back substitution L^T d = z
+    double v = z[i];
+    for (int k = i + 1; k < n; ++k) v -= l[k][i] * z[k];
+    z[i] = v / l[i][i];
+    x[i] += z[i];
+  }
   return x;
 }
 
@@ -388,6 +404,25 @@ class KktCandidates {
       best_.ok = res <= kKktTolerance;
     }
   }
+  // Scores a point x with y = 0 at which every constraint is strictly met
+  // (s_j > 0): the residual's constraint rows are phi(0, s_j) = 0 exactly, so
+  // only the stationarity rows (g + B (x - x^k)) / y_s remain to evaluate.
+  void ScoreInterior(const KktVector& v) {
+    const int nv = p_.num_vars;
+    const Vec4 d = v.head<kScaMaxVars>() - p_.x_k;
+    double res = 0.0;
+    for (int i = 0; i < nv; ++i) {
+      double r = p_.g[i];
+      for (int k = 0; k < nv; ++k) r += p_.b(i, k) * d[k];
+      res = std::max(res, std::abs(r));
+    }
+    res /= residual_.y_scale();
+    if (!std::isfinite(res) || !(res < best_.kkt_residual)) return;
+    best_.kkt_residual = res;
+    best_.v = v;
+    best_.x = v.head<kScaMaxVars>();
+    best_.ok = res <= kKktTolerance;
+  }
   // A solver run from v, then scored.
   void Attempt(KktVector v, SubproblemSolver solver) {
     if (solver == SubproblemSolver::kNewton) {
@@ -429,7 +464,7 @@ bool KktCandidates::Structured() {
   }
   if (violated == 0) {
     ++*solves_;
-    Score(vu);  // exact up to rounding: no solver run needed
+    ScoreInterior(vu);  // exact up to rounding: no solver run needed
     if (!best_.ok) Attempt(vu);
     return best_.ok;
   }
