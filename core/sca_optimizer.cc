@@ -66,6 +66,7 @@ struct Iterate {
   Vec4 J_f_x = Vec4::Zero();
   Mat4 H_f_x = Mat4::Zero();  // only for the Hessian surrogate
   bool feasible = false;      // meets the enforced constraints
+  double model_change = 0.0;  // the surrogate's change g^T d + 1/2 d^T B d at the step to here
 };
 
 // Algorithm 1 from one start on one slot.
@@ -105,14 +106,15 @@ Iterate ScaRun::At(const UavPair& q) const {
   return it;
 }
 
-// A trial point: the objective value and feasibility only; the derivatives
-// are paid for once the step is accepted (Complete).
+// A trial point that ScaSlot::Repair has certified (it meets the enforced
+// constraints to kScaAcceptRelTol): the objective value only; the
+// derivatives are paid for once the step is accepted (Complete).
 Iterate ScaRun::TrialAt(const UavPair& q) const {
   Iterate it;
   it.q = q;
   it.x = slot_.ToScaled(q);
   it.f = slot_.Objective(q, nullptr, nullptr);
-  it.feasible = slot_.EnforcedFeasible(q);
+  it.feasible = true;
   return it;
 }
 
@@ -204,6 +206,7 @@ bool ScaRun::Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next
     const double f_ratio = next->f / it.f;
     if (std::isfinite(next->f) && Majorized(sp, next->x - it.x, f_ratio) &&
         (!it.feasible || f_ratio <= 1.0)) {
+      next->model_change = sp.ModelChange(next->x - it.x);
       *warm = sol.v;
       return true;
     }
@@ -213,15 +216,22 @@ bool ScaRun::Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next
   return false;
 }
 
-// The next trial tau in the units of F_{k+1}. Hessian curvature: a quarter
-// of the accepted tau (the proximal term fades and the step becomes
-// Newton's). Identity: the Barzilai-Borwein curvature of the step,
+// The next trial tau in the units of F_{k+1}. Hessian curvature: the
+// accepted tau over 16 when the step lowered F at least as much as the model
+// promised, else over 4 (the proximal term fades and the step becomes
+// Newton's; docs/optimizer.md, "Initial tau"). Identity: the Barzilai-Borwein curvature of the step,
 // s^T y / s^T s, clamped to [tau/64, tau/2]. The majorization loop raises it
 // again where needed.
 double ScaRun::NextTau(double tau, const Iterate& it, const Iterate& next) const {
   tau *= it.f / next.f;  // the same curvature in the new units
   const Vec4 g = next.J_f_x / next.f;
-  if (hessian_) return std::max(0.25 * tau, 1e-9 * g.norm());
+  if (hessian_) {
+    // The step lowered F by at least what the model promised (the model
+    // was conservative): a sixteenth, else a quarter.
+    const double realized = (next.f / it.f - 1.0) / next.model_change;
+    const double fade = realized >= 1.0 ? 1.0 / 16.0 : 0.25;
+    return std::max(fade * tau, 1e-9 * g.norm());
+  }
   const Vec4 step = next.x - it.x;
   const double tau_bb = step.dot((next.J_f_x - it.J_f_x) / next.f) /
                         std::max(step.squaredNorm(), 1e-300);
