@@ -413,7 +413,9 @@ RunResult RunStarts(const ScaSlot& slot, const ScaOptions& opt, const UavPair& s
   RunResult best = run.Run(start);
   sum->starts = 1;
   sum->iterations = best.iterations;
-  sum->crb_history_m2 = best.history;
+  // Moved, not copied: the summary takes another run's history below only
+  // when that run replaced this one (best_start != 0).
+  sum->crb_history_m2 = std::move(best.history);
   sum->first_feasible_iterate = best.first_feasible;
   auto consider = [&](RunResult r, bool need_better) {
     ++sum->starts;
@@ -433,11 +435,11 @@ RunResult RunStarts(const ScaSlot& slot, const ScaOptions& opt, const UavPair& s
       consider(run.Run(s), true);
     }
   }
-  if (sum->first_feasible_iterate < 0 && best.found_feasible) {
+  if (sum->first_feasible_iterate < 0 && best.found_feasible && sum->best_start != 0) {
     // The run from q^0 never met the constraints: report the run whose
     // result is returned (best_start says which).
     sum->iterations = best.iterations;
-    sum->crb_history_m2 = best.history;
+    sum->crb_history_m2 = std::move(best.history);
     sum->first_feasible_iterate = best.first_feasible;
   }
   return best;
