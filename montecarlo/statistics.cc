@@ -108,8 +108,48 @@ Histogram::Histogram(Scale scale, double lo, double hi, double width)
   if (bins < 1 || bins > 10'000'000) {
     throw std::invalid_argument("Histogram: bad bin count");
   }
-  counts_.assign(static_cast<std::size_t>(bins), 0);
+  bins_ = static_cast<int>(bins);
   hi_ = log ? std::pow(10.0, origin_ + bins * width) : lo + bins * width;
+}
+
+void Histogram::AddToBin(std::uint32_t bin, std::uint64_t count) {
+  if (dense()) {
+    counts_[bin] += count;
+    return;
+  }
+  const auto it = std::lower_bound(sparse_.begin(), sparse_.end(), bin,
+                                   [](const Bin& b, std::uint32_t i) { return b.index < i; });
+  if (it != sparse_.end() && it->index == bin) {
+    it->count += count;
+    return;
+  }
+  sparse_.insert(it, Bin{bin, count});
+  if (sparse_.size() > SparseLimit()) Densify();
+}
+
+void Histogram::Densify() {
+  if (dense()) return;
+  counts_.assign(static_cast<std::size_t>(bins_), 0);
+  for (const Bin& b : sparse_) counts_[b.index] = b.count;
+  sparse_.clear();
+  sparse_.shrink_to_fit();
+}
+
+template <class F>
+void Histogram::ForEachOccupied(bool descending, F&& f) const {
+  if (dense()) {
+    const std::size_t n = counts_.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = descending ? n - 1 - k : k;
+      if (counts_[i] != 0 && !f(i, counts_[i])) return;
+    }
+    return;
+  }
+  const std::size_t n = sparse_.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Bin& b = sparse_[descending ? n - 1 - k : k];
+    if (!f(static_cast<std::size_t>(b.index), b.count)) return;
+  }
 }
 
 void Histogram::Add(double x) {
@@ -132,22 +172,46 @@ void Histogram::Add(double x) {
     ++underflow_;
     return;
   }
-  if (!(t < static_cast<double>(counts_.size()))) {  // also +inf
+  if (!(t < static_cast<double>(bins_))) {  // also +inf
     ++overflow_;
     return;
   }
   const auto bin = static_cast<std::size_t>(t);
-  ++counts_[std::min(bin, counts_.size() - 1)];
+  AddToBin(static_cast<std::uint32_t>(std::min(bin, static_cast<std::size_t>(bins_ - 1))), 1);
 }
 
 bool Histogram::SameLayout(const Histogram& o) const {
   return scale_ == o.scale_ && origin_ == o.origin_ && width_ == o.width_ &&
-         counts_.size() == o.counts_.size();
+         bins_ == o.bins_;
 }
 
 void Histogram::Merge(const Histogram& o) {
   if (!SameLayout(o)) throw std::invalid_argument("Histogram::Merge: layouts differ");
-  for (std::size_t i = 0; i < counts_.size(); ++i) counts_[i] += o.counts_[i];
+  if (o.dense()) {
+    Densify();
+    for (std::size_t i = 0; i < counts_.size(); ++i) counts_[i] += o.counts_[i];
+  } else if (dense()) {
+    for (const Bin& b : o.sparse_) counts_[b.index] += b.count;
+  } else if (!o.sparse_.empty()) {
+    // Both sparse: merge the two ascending lists.
+    std::vector<Bin> merged;
+    merged.reserve(sparse_.size() + o.sparse_.size());
+    auto a = sparse_.begin();
+    auto b = o.sparse_.begin();
+    while (a != sparse_.end() || b != o.sparse_.end()) {
+      if (b == o.sparse_.end() || (a != sparse_.end() && a->index < b->index)) {
+        merged.push_back(*a++);
+      } else if (a == sparse_.end() || b->index < a->index) {
+        merged.push_back(*b++);
+      } else {
+        merged.push_back(Bin{a->index, a->count + b->count});
+        ++a;
+        ++b;
+      }
+    }
+    sparse_ = std::move(merged);
+    if (sparse_.size() > SparseLimit()) Densify();
+  }
   underflow_ += o.underflow_;
   overflow_ += o.overflow_;
   nan_ += o.nan_;
@@ -166,44 +230,50 @@ double Histogram::Quantile(double p) const {
       1, static_cast<std::uint64_t>(std::ceil(p * n)));
   std::uint64_t cum = underflow_;
   if (cum >= k) return scale_ == Scale::kLog10 ? 0.0 : -kInf;
-  for (std::size_t i = 0; i < counts_.size(); ++i) {
-    cum += counts_[i];
-    if (cum >= k) return Centre(static_cast<int>(i));
-  }
-  return kInf;
+  double out = kInf;
+  ForEachOccupied(false, [&](std::size_t i, std::uint64_t c) {
+    cum += c;
+    if (cum < k) return true;
+    out = Centre(static_cast<int>(i));
+    return false;
+  });
+  return out;
 }
 
 std::uint64_t Histogram::CountAbove(double threshold) const {
   if (std::isnan(threshold)) return 0;
+  // Bin centres rise with the bin: the bins above the threshold are a top
+  // run, summed from the top down to the first centre at or below it.
   std::uint64_t c = overflow_;
-  for (std::size_t i = counts_.size(); i-- > 0;) {
-    if (!(Centre(static_cast<int>(i)) > threshold)) break;
-    c += counts_[i];
-  }
+  ForEachOccupied(true, [&](std::size_t i, std::uint64_t count) {
+    if (!(Centre(static_cast<int>(i)) > threshold)) return false;
+    c += count;
+    return true;
+  });
   return c;
 }
 
 std::string Histogram::Describe() const {
   if (scale_ == Scale::kLog10) {
-    return fmt::format("{} log10 bins of {} decades over [{:g}, {:g})", counts_.size(),
+    return fmt::format("{} log10 bins of {} decades over [{:g}, {:g})", bins_,
                        width_, lo_, hi_);
   }
-  return fmt::format("{} linear bins of {} over [{:g}, {:g})", counts_.size(), width_,
+  return fmt::format("{} linear bins of {} over [{:g}, {:g})", bins_, width_,
                      lo_, hi_);
 }
 
 void Histogram::Encode(std::string* out) const {
-  codec::PutVarint(out, counts_.size());
+  codec::PutVarint(out, static_cast<std::uint64_t>(bins_));
   std::uint64_t nonzero = 0;
-  for (const std::uint64_t c : counts_) nonzero += c != 0 ? 1 : 0;
+  ForEachOccupied(false, [&](std::size_t, std::uint64_t) { return ++nonzero, true; });
   codec::PutVarint(out, nonzero);
   std::size_t last = 0;
-  for (std::size_t i = 0; i < counts_.size(); ++i) {
-    if (counts_[i] == 0) continue;
+  ForEachOccupied(false, [&](std::size_t i, std::uint64_t c) {
     codec::PutVarint(out, i - last);
-    codec::PutVarint(out, counts_[i]);
+    codec::PutVarint(out, c);
     last = i;
-  }
+    return true;
+  });
   codec::PutVarint(out, underflow_);
   codec::PutVarint(out, overflow_);
   codec::PutVarint(out, nan_);
@@ -212,9 +282,10 @@ void Histogram::Encode(std::string* out) const {
 
 bool Histogram::Decode(std::string_view* in) {
   std::uint64_t bins = 0, nonzero = 0;
-  if (!codec::GetVarint(in, &bins) || bins != counts_.size()) return false;
+  if (!codec::GetVarint(in, &bins) || bins != static_cast<std::uint64_t>(bins_)) return false;
   if (!codec::GetVarint(in, &nonzero) || nonzero > bins) return false;
-  std::vector<std::uint64_t> counts(counts_.size(), 0);
+  std::vector<Bin> occupied;
+  occupied.reserve(static_cast<std::size_t>(nonzero));
   std::uint64_t index = 0, sum = 0;
   for (std::uint64_t k = 0; k < nonzero; ++k) {
     std::uint64_t delta = 0, c = 0;
@@ -222,7 +293,7 @@ bool Histogram::Decode(std::string_view* in) {
     if ((k > 0 && delta == 0) || c == 0) return false;
     index += delta;
     if (index >= bins) return false;
-    counts[index] = c;
+    occupied.push_back(Bin{static_cast<std::uint32_t>(index), c});
     sum += c;
   }
   std::uint64_t under = 0, over = 0, nan = 0, total = 0;
@@ -231,7 +302,9 @@ bool Histogram::Decode(std::string_view* in) {
     return false;
   }
   if (total != sum + under + over) return false;
-  counts_ = std::move(counts);
+  counts_.clear();
+  sparse_ = std::move(occupied);
+  if (sparse_.size() > SparseLimit()) Densify();
   underflow_ = under;
   overflow_ = over;
   nan_ = nan;

@@ -50,10 +50,18 @@ class RunningMean {
   std::uint64_t n_nan_ = 0;
 };
 
-// A fixed-bin histogram: exact, mergeable (counts add), memory fixed by the
+// A fixed-bin histogram: exact, mergeable (counts add), memory bounded by the
 // layout. Bins are uniform in x (linear) or in log10 x (logarithmic) over
 // [lo, hi); samples below lo (or <= 0 on a log layout) go to an underflow
 // count, samples >= hi to an overflow count, NaN to a NaN count.
+//
+// Storage (issue 11, throughput): while few bins are occupied the counts are
+// kept sparse, as the occupied bins in ascending order; past bins() /
+// kDenseDivisor occupied bins they become one dense array. The two forms hold
+// the same counts and give the same results bit for bit; the sparse one makes
+// a fresh histogram free (no allocation) and a merge cost what it holds. A
+// runner's block partial (64 trials) fills at most 64 bins of a slot's
+// thousands, so creating and merging one per block is cheap.
 class Histogram {
  public:
   enum class Scale { kLinear, kLog10 };
@@ -95,7 +103,7 @@ class Histogram {
   double hi() const { return hi_; }
   // Bin width (in x for linear, in decades of x for log).
   double width() const { return width_; }
-  int bins() const { return static_cast<int>(counts_.size()); }
+  int bins() const { return bins_; }
   // A one-line description of the layout for output headers and meta files.
   std::string Describe() const;
 
@@ -106,13 +114,29 @@ class Histogram {
   bool Decode(std::string_view* in);
 
  private:
+  // Sparse while at most bins / kDenseDivisor bins are occupied.
+  static constexpr int kDenseDivisor = 16;
+  struct Bin {
+    std::uint32_t index;
+    std::uint64_t count;
+  };
   double Centre(int bin) const;
+  bool dense() const { return !counts_.empty(); }
+  std::size_t SparseLimit() const { return static_cast<std::size_t>(bins_ / kDenseDivisor); }
+  void AddToBin(std::uint32_t bin, std::uint64_t count);
+  void Densify();
+  // Calls f(index, count) for the occupied bins, ascending (descending when
+  // `descending`) until f returns false.
+  template <class F>
+  void ForEachOccupied(bool descending, F&& f) const;
   Scale scale_;
   double lo_;
   double hi_;
   double width_;
   double origin_;  // lo (linear) or log10(lo) (log)
-  std::vector<std::uint64_t> counts_;
+  int bins_ = 0;
+  std::vector<Bin> sparse_;            // sparse form: occupied bins, ascending
+  std::vector<std::uint64_t> counts_;  // dense form (bins_ counts); empty while sparse
   std::uint64_t underflow_ = 0;
   std::uint64_t overflow_ = 0;
   std::uint64_t nan_ = 0;

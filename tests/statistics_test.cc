@@ -8,6 +8,8 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/LU>
@@ -175,6 +177,57 @@ TEST(HistogramTest, CountAboveIsExactUpToTheThresholdBin) {
     });
     EXPECT_LE(std::abs(static_cast<long>(h.CountAbove(t)) - static_cast<long>(brute)), near)
         << "t = " << t;
+  }
+}
+
+// The histogram keeps few occupied bins sparse and many dense (issue 11).
+// Whatever the form, and whether filled by Add or by merging 64-sample
+// partials as the runner does, every bin must hold what brute-force binning
+// of the samples gives: the quantile is then exactly the centre of the bin of
+// the sorted samples' order statistic, and CountAbove exactly the samples in
+// bins whose centre exceeds the threshold. No tolerance: both are the same
+// counts read back.
+TEST(HistogramTest, SparseAndDenseFormsHoldTheBruteForceCounts) {
+  const double lo = -100.0, width = 0.05;  // 5000 bins, sparse up to 312 occupied
+  std::mt19937_64 gen(17);
+  std::normal_distribution<double> d(30.0, 6.0);
+  for (const std::size_t n : {std::size_t{40}, std::size_t{300}, std::size_t{20000}}) {
+    std::vector<double> x(n);
+    for (double& v : x) v = d(gen);
+    Histogram whole = Histogram::Linear(lo, 150.0, width);
+    Histogram merged = Histogram::Linear(lo, 150.0, width);
+    for (std::size_t first = 0; first < n; first += 64) {
+      Histogram part = Histogram::Linear(lo, 150.0, width);
+      for (std::size_t i = first; i < std::min(n, first + 64); ++i) part.Add(x[i]);
+      merged.Merge(part);
+    }
+    for (double v : x) whole.Add(v);
+    std::string a, b;
+    whole.Encode(&a);
+    merged.Encode(&b);
+    EXPECT_EQ(a, b) << "n = " << n;
+    Histogram back = Histogram::Linear(lo, 150.0, width);
+    std::string_view in(a);
+    ASSERT_TRUE(back.Decode(&in));
+    std::string c;
+    back.Encode(&c);
+    EXPECT_EQ(c, a) << "n = " << n;
+
+    std::vector<long> bins(n);
+    for (std::size_t i = 0; i < n; ++i) bins[i] = static_cast<long>((x[i] - lo) / width);
+    std::sort(bins.begin(), bins.end());
+    auto centre = [&](long bin) { return lo + (static_cast<double>(bin) + 0.5) * width; };
+    for (double p : {0.001, 0.05, 0.5, 0.95, 1.0}) {
+      const auto k = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(p * n)));
+      EXPECT_EQ(whole.Quantile(p), centre(bins[k - 1])) << "n = " << n << ", p = " << p;
+      EXPECT_EQ(merged.Quantile(p), centre(bins[k - 1])) << "n = " << n << ", p = " << p;
+    }
+    for (double t : {10.0, 30.0, 41.02}) {
+      const auto brute = std::count_if(bins.begin(), bins.end(),
+                                       [&](long bin) { return centre(bin) > t; });
+      EXPECT_EQ(static_cast<long>(whole.CountAbove(t)), brute) << "n = " << n << ", t = " << t;
+      EXPECT_EQ(static_cast<long>(merged.CountAbove(t)), brute) << "n = " << n << ", t = " << t;
+    }
   }
 }
 
