@@ -4,11 +4,17 @@
 // the work runs on the runner's OpenMP threads, not the benchmark thread).
 //
 // BM_ManeuverableEpisodes: the same with the maneuverable scheme alone.
+// BM_ManeuverableEpisodesBatch: the maneuverable scheme over 512 trials
+// (eight trial blocks) per iteration: the steady state of a long campaign,
+// where the per-campaign set-up and the summary (Finish) are paid once per
+// 512 trials instead of per 64 and each block's end-of-block barrier is
+// 1/8 of the iteration's.
 //
 // Counters: episodes_per_s (scheme x trial episodes of 30 slots per second
 // of wall time), trials.
 #include <benchmark/benchmark.h>
 
+#include <cstdint>
 #include <string>
 
 #include "montecarlo/campaign.h"
@@ -17,11 +23,12 @@
 namespace bisac::bench {
 namespace {
 
-// The campaign of schemes `only` (every scheme when empty).
-void RunCampaignBenchmark(benchmark::State& state, const std::string& only) {
+// The campaign of schemes `only` (every scheme when empty), `trials` trials.
+void RunCampaignBenchmark(benchmark::State& state, const std::string& only,
+                          std::uint64_t trials = 64) {
   Campaign c;
   c.name = "bench";
-  c.trials = 64;
+  c.trials = trials;
   c.seed = 1;
   for (const std::string& label : SchemeLabels()) {
     SchemeConfig sc;
@@ -60,6 +67,17 @@ void BM_ManeuverableEpisodes(benchmark::State& state) {
   RunCampaignBenchmark(state, "maneuverable");
 }
 BENCHMARK(BM_ManeuverableEpisodes)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The same over 512 trials (eight blocks) per iteration.
+void BM_ManeuverableEpisodesBatch(benchmark::State& state) {
+  RunCampaignBenchmark(state, "maneuverable", 512);
+}
+BENCHMARK(BM_ManeuverableEpisodesBatch)
     ->ArgName("threads")
     ->Arg(1)
     ->Arg(2)
