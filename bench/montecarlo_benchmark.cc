@@ -11,8 +11,13 @@
 // 1/8 of the iteration's.
 //
 // Counters: episodes_per_s (scheme x trial episodes of 30 slots per second
-// of wall time), trials.
+// of wall time), trials, cpu_ms (CPU time of the whole process, every thread,
+// user and system, per iteration: on a loaded machine the wall time says how
+// many cores the run got, cpu_ms what the work costs; 1- and 2-thread cpu_ms
+// equal means no cost from the second thread, such as contention or spinning).
 #include <benchmark/benchmark.h>
+
+#include <time.h>
 
 #include <cstdint>
 #include <string>
@@ -22,6 +27,13 @@
 
 namespace bisac::bench {
 namespace {
+
+// CPU time of the process (all threads, user and system) [s].
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // The campaign of schemes `only` (every scheme when empty), `trials` trials.
 void RunCampaignBenchmark(benchmark::State& state, const std::string& only,
@@ -39,6 +51,7 @@ void RunCampaignBenchmark(benchmark::State& state, const std::string& only,
   RunOptions opt;
   opt.threads = static_cast<int>(state.range(0));
   double episodes = 0;
+  const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     CampaignSummary summary;
     std::string why;
@@ -51,6 +64,8 @@ void RunCampaignBenchmark(benchmark::State& state, const std::string& only,
   }
   state.counters["episodes_per_s"] = benchmark::Counter(episodes, benchmark::Counter::kIsRate);
   state.counters["trials"] = static_cast<double>(c.trials);
+  state.counters["cpu_ms"] = benchmark::Counter(1e3 * (ProcessCpuSeconds() - cpu0),
+                                                benchmark::Counter::kAvgIterations);
 }
 
 void BM_MonteCarloCampaign(benchmark::State& state) { RunCampaignBenchmark(state, ""); }
