@@ -8,6 +8,7 @@
 #ifndef BISAC_MONTECARLO_STATISTICS_H_
 #define BISAC_MONTECARLO_STATISTICS_H_
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -56,8 +57,8 @@ class RunningMean {
 // count, samples >= hi to an overflow count, NaN to a NaN count.
 //
 // Storage (issue 11, throughput): while few bins are occupied the counts are
-// kept sparse, as the occupied bins in ascending order; past bins() /
-// kDenseDivisor occupied bins they become one dense array. The two forms hold
+// kept sparse, as the occupied bins in ascending order; past min(bins() / 16,
+// 256) occupied bins they become one dense array. The two forms hold
 // the same counts and give the same results bit for bit; the sparse one makes
 // a fresh histogram free (no allocation) and a merge cost what it holds. A
 // runner's block partial (64 trials) fills at most 64 bins of a slot's
@@ -114,15 +115,19 @@ class Histogram {
   bool Decode(std::string_view* in);
 
  private:
-  // Sparse while at most bins / kDenseDivisor bins are occupied.
+  // Sparse while at most min(bins / kDenseDivisor, kMaxSparseBins) bins are
+  // occupied (the cap bounds the cost of an insertion into the sorted list).
   static constexpr int kDenseDivisor = 16;
+  static constexpr int kMaxSparseBins = 256;
   struct Bin {
     std::uint32_t index;
     std::uint64_t count;
   };
   double Centre(int bin) const;
   bool dense() const { return !counts_.empty(); }
-  std::size_t SparseLimit() const { return static_cast<std::size_t>(bins_ / kDenseDivisor); }
+  std::size_t SparseLimit() const {
+    return static_cast<std::size_t>(std::min(bins_ / kDenseDivisor, kMaxSparseBins));
+  }
   void AddToBin(std::uint32_t bin, std::uint64_t count);
   void Densify();
   // Calls f(index, count) for the occupied bins, ascending (descending when

@@ -188,7 +188,7 @@ TEST(HistogramTest, CountAboveIsExactUpToTheThresholdBin) {
 // bins whose centre exceeds the threshold. No tolerance: both are the same
 // counts read back.
 TEST(HistogramTest, SparseAndDenseFormsHoldTheBruteForceCounts) {
-  const double lo = -100.0, width = 0.05;  // 5000 bins, sparse up to 312 occupied
+  const double lo = -100.0, width = 0.05;  // 5000 bins, sparse up to 256 occupied
   std::mt19937_64 gen(17);
   std::normal_distribution<double> d(30.0, 6.0);
   for (const std::size_t n : {std::size_t{40}, std::size_t{300}, std::size_t{20000}}) {
