@@ -4,11 +4,22 @@
 // the work runs on the runner's OpenMP threads, not the benchmark thread).
 //
 // BM_ManeuverableEpisodes: the same with the maneuverable scheme alone.
+// BM_ManeuverableEpisodesBatch: the maneuverable scheme over 512 trials
+// (eight trial blocks) per iteration: the steady state of a long campaign,
+// where the per-campaign set-up and the summary (Finish) are paid once per
+// 512 trials instead of per 64 and each block's end-of-block barrier is
+// 1/8 of the iteration's.
 //
 // Counters: episodes_per_s (scheme x trial episodes of 30 slots per second
-// of wall time), trials.
+// of wall time), trials, cpu_ms (CPU time of the whole process, every thread,
+// user and system, per iteration: on a loaded machine the wall time says how
+// many cores the run got, cpu_ms what the work costs; 1- and 2-thread cpu_ms
+// equal means no cost from the second thread, such as contention or spinning).
 #include <benchmark/benchmark.h>
 
+#include <time.h>
+
+#include <cstdint>
 #include <string>
 
 #include "montecarlo/campaign.h"
@@ -17,11 +28,19 @@
 namespace bisac::bench {
 namespace {
 
-// The campaign of schemes `only` (every scheme when empty).
-void RunCampaignBenchmark(benchmark::State& state, const std::string& only) {
+// CPU time of the process (all threads, user and system) [s].
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// The campaign of schemes `only` (every scheme when empty), `trials` trials.
+void RunCampaignBenchmark(benchmark::State& state, const std::string& only,
+                          std::uint64_t trials = 64) {
   Campaign c;
   c.name = "bench";
-  c.trials = 64;
+  c.trials = trials;
   c.seed = 1;
   for (const std::string& label : SchemeLabels()) {
     SchemeConfig sc;
@@ -32,6 +51,7 @@ void RunCampaignBenchmark(benchmark::State& state, const std::string& only) {
   RunOptions opt;
   opt.threads = static_cast<int>(state.range(0));
   double episodes = 0;
+  const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     CampaignSummary summary;
     std::string why;
@@ -44,6 +64,8 @@ void RunCampaignBenchmark(benchmark::State& state, const std::string& only) {
   }
   state.counters["episodes_per_s"] = benchmark::Counter(episodes, benchmark::Counter::kIsRate);
   state.counters["trials"] = static_cast<double>(c.trials);
+  state.counters["cpu_ms"] = benchmark::Counter(1e3 * (ProcessCpuSeconds() - cpu0),
+                                                benchmark::Counter::kAvgIterations);
 }
 
 void BM_MonteCarloCampaign(benchmark::State& state) { RunCampaignBenchmark(state, ""); }
@@ -60,6 +82,17 @@ void BM_ManeuverableEpisodes(benchmark::State& state) {
   RunCampaignBenchmark(state, "maneuverable");
 }
 BENCHMARK(BM_ManeuverableEpisodes)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The same over 512 trials (eight blocks) per iteration.
+void BM_ManeuverableEpisodesBatch(benchmark::State& state) {
+  RunCampaignBenchmark(state, "maneuverable", 512);
+}
+BENCHMARK(BM_ManeuverableEpisodesBatch)
     ->ArgName("threads")
     ->Arg(1)
     ->Arg(2)
