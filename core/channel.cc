@@ -40,6 +40,24 @@ double ChannelModel::Gain(double d1_m) const {
   return BetaD(d1_m) * std::pow(d1_m, -alpha_);
 }
 
+double ChannelModel::GainAndLogSlope(double d1_m, double* dlog_gain_dlog_d) const {
+  // The same operations, in the same order, as LosAngleDeg, LosProbability,
+  // BetaD and Gain, so that the gain is bit-identical to Gain(d1_m).
+  const double ratio = std::min(1.0, altitude1_m_ / d1_m);
+  const bool elevation = los_angle_ == LosAngle::kElevation;
+  const double rad = elevation ? std::asin(ratio) : std::acos(ratio);
+  const double theta = rad * (180.0 / M_PI);
+  const double e = std::exp(-e2_ * (theta - e1_));
+  const double p = 1.0 / (1.0 + e1_ * e);
+  const double mix = p + (1.0 - p) * nlos_;
+  const double gain = beta0_ * mix * std::pow(d1_m, -alpha_);
+  const double dtheta_dlogd =
+      (elevation ? -180.0 / M_PI : 180.0 / M_PI) * ratio / std::sqrt(1.0 - ratio * ratio);
+  const double dp_dlogd = e1_ * e2_ * e * p * p * dtheta_dlogd;
+  *dlog_gain_dlog_d = -alpha_ + (1.0 - nlos_) * dp_dlogd / mix;
+  return gain;
+}
+
 CVec ChannelModel::Vector(const Vec2& u, const Vec2& q1) const {
   const double d1 = SlantRange(q1, u, altitude1_m_);
   const double amplitude = std::sqrt(Gain(d1) / num_tx_antennas_);

@@ -33,6 +33,14 @@ class ChannelModel {
   // |h|^2 = beta_d(d1) d1^-alpha (linear power gain).
   double Gain(double d1_m) const;
 
+  // The same gain (bit-identical to Gain(d1)) and its log-log slope
+  // d ln|h|^2 / d ln d1 = -alpha + (1 - eps_NLoS) (dP/d ln d1) / (P + (1 - P) eps_NLoS),
+  // dP/d ln d1 = e1 e2 E P^2 dtheta/d ln d1 (E = exp(-e2 (theta - e1))),
+  // dtheta/d ln d1 = -/+ (180/pi) (H1/d1) / sqrt(1 - (H1/d1)^2) for the
+  // elevation / letter angle: -inf (elevation) or +inf (letter) at d1 = H1.
+  // The transcendentals are shared with the gain (one asin, exp, pow).
+  double GainAndLogSlope(double d1_m, double* dlog_gain_dlog_d) const;
+
   // h = sqrt(beta_d d1^-alpha) a(theta1), a(theta)_k = exp(j pi k cos theta)
   // / sqrt(Nt), k = 0..Nt-1, cos theta1 = H1/d1 (theta1 from the vertical
   // array axis).
@@ -48,6 +56,7 @@ class ChannelModel {
   double comm_noise_w() const { return comm_noise_w_; }
   double altitude1_m() const { return altitude1_m_; }
   int num_tx_antennas() const { return num_tx_antennas_; }
+  double path_loss_exponent() const { return alpha_; }
 
  private:
   double altitude1_m_;

@@ -4,6 +4,7 @@
 // and the feasible disc of UAV-1 positions.
 #include "core/robust_snr.h"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -216,6 +217,58 @@ TEST(RobustSnrDisc, GainAtDmaxEqualsRequiredGain) {
   // Out of reach: even overhead (d = H1) the gain is below the requirement.
   const SnrRequirement far = MakeSnrRequirement(ch, 60.0);
   EXPECT_FALSE(ComputeRobustDisc(ch, LosAngle::kElevation, 0.0, far).reachable);
+}
+
+TEST(RobustSnrDisc, NewtonBoundaryMatchesBisectionOnRandomScenarios) {
+  // The elevation disc is found by safeguarded Newton steps in ln d that close
+  // the bracket of the contract: Gain(d_max) >= required (the feasible end)
+  // and an infeasible point within 1e-13 of it, so Gain(d_max / (1 - 1e-13))
+  // < required (the gain decreases). Independent reference: plain bisection
+  // on [H1, 2^k H1] to the same stop (hi - lo <= 1e-13 hi, feasible end).
+  // Both ends lie within one bracket width of the true boundary d*, so
+  // |d_max - d_ref| <= 2e-13 d*. Random scenarios: H1 in [10, 300] m, alpha
+  // in [2, 4], e1 in [5, 30], e2 in [0.05, 0.5], eps_NLoS in [0.01, 1],
+  // beta0 in [-80, -30] dB, gamma_c in [-20, 60] dB, eps in [0, 3 sqrt(t)];
+  // about a third come out unreachable (Gain(H1) below the requirement),
+  // which must then be reported.
+  std::mt19937_64 rng(4242);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  int reachable = 0, unreachable = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Scenario s;
+    s.altitude1_m = 10.0 + 290.0 * u01(rng);
+    s.path_loss_exponent = 2.0 + 2.0 * u01(rng);
+    s.los_e1 = 5.0 + 25.0 * u01(rng);
+    s.los_e2 = 0.05 + 0.45 * u01(rng);
+    s.nlos_factor = 0.01 + 0.99 * u01(rng);
+    s.beta0_db = -80.0 + 50.0 * u01(rng);
+    const ChannelModel ch(s);
+    const SnrRequirement req = MakeSnrRequirement(ch, -20.0 + 80.0 * u01(rng));
+    const double eps = 3.0 * std::sqrt(req.RequiredWorstGain()) * u01(rng);
+    const RobustDisc disc = ComputeRobustDisc(ch, LosAngle::kElevation, eps, req);
+    const double need = disc.required_gain;
+    const double h1 = s.altitude1_m;
+    ASSERT_TRUE(disc.is_disc);
+    if (!(ch.Gain(h1) >= need)) {
+      EXPECT_FALSE(disc.reachable) << "trial " << trial;
+      ++unreachable;
+      continue;
+    }
+    ASSERT_TRUE(disc.reachable) << "trial " << trial;
+    double lo = h1, hi = 2.0 * h1;
+    while (ch.Gain(hi) >= need) hi *= 2.0;
+    while (hi - lo > 1e-13 * hi) {
+      const double mid = 0.5 * (lo + hi);
+      (ch.Gain(mid) >= need ? lo : hi) = mid;
+    }
+    ASSERT_GE(ch.Gain(disc.d_max_m), need) << "trial " << trial;
+    EXPECT_LT(ch.Gain(disc.d_max_m / (1.0 - 1e-13)), need) << "trial " << trial;
+    EXPECT_NEAR(disc.d_max_m, lo, 2e-13 * lo) << "trial " << trial;
+    EXPECT_EQ(disc.r_max_m, std::sqrt(std::max(disc.d_max_m * disc.d_max_m - h1 * h1, 0.0)));
+    ++reachable;
+  }
+  EXPECT_GE(reachable, 1000);
+  EXPECT_GE(unreachable, 300);
 }
 
 TEST(RobustSnrDisc, LetterConventionIsDiscConsistentWithAScan) {
