@@ -29,6 +29,7 @@ add_library(bisac_core STATIC
   maneuverable_planner.cc
   non_robust_planner.cc
   geometric_planner.cc
+  scientific_format.cc  # the per-slot log line's numbers, exact and fast (issue 11)
 )
 add_library(bisac::core ALIAS bisac_core)
 target_include_directories(bisac_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)  # installed: cmake/BisacInstall.cmake

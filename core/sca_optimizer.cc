@@ -42,6 +42,7 @@
 #include "core/sca_starts.h"
 #include "core/sca_subproblem.h"
 #include "core/sca_surrogate.h"
+#include "core/scientific_format.h"
 
 namespace bisac {
 namespace {
@@ -440,12 +441,8 @@ void Finish(const SlotEvaluator& ev, const UavPair& result, bool converged,
   sum->termination = !sum->feasible ? ScaTermination::kInfeasible
                      : converged    ? ScaTermination::kConverged
                                     : ScaTermination::kMaxIterations;
-  // std::to_chars, not a stream or printf: the line is built at every slot.
-  auto sci = [](double v) {
-    char buf[32];
-    const auto end = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::scientific, 6);
-    return std::string(buf, end.ptr);
-  };
+  // The numbers as std::to_chars(..., scientific, 6) writes them, by
+  // AppendScientific6 at a tenth of its cost: the line is built at every slot.
   // Appended piece by piece into one reserved buffer (no temporaries).
   std::string& m = sum->message;
   m.clear();
@@ -459,16 +456,16 @@ void Finish(const SlotEvaluator& ev, const UavPair& result, bool converged,
   m += " iterations";
   if (!sum->crb_history_m2.empty()) {
     m += ", CRB ";
-    m += sci(sum->crb_history_m2.front());
+    AppendScientific6(sum->crb_history_m2.front(), &m);
     m += " -> ";
-    m += sci(sum->crb_m2);
+    AppendScientific6(sum->crb_m2, &m);
     m += " m^2";
   }
   if (!sum->feasible) {
     m += ", unmet ";
     m += ToString(sum->unmet);
     m += " by ";
-    m += sci(sum->max_violation_m);
+    AppendScientific6(sum->max_violation_m, &m);
     m += " m";
   }
   if (sum->starts > 1) {

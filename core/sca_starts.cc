@@ -83,8 +83,9 @@ std::vector<UavPair> RestartCandidates(const ScaSlot& slot, const UavPair& incum
   // The basin check, one UAV at a time: each free UAV on its ring samples
   // (around its previous position) with the other at the incumbent; the
   // objective first (cheap), the repair only for a sample that qualifies.
-  std::vector<std::pair<double, UavPair>> scored;
-  scored.reserve(2 * kNumRingSamples);
+  // On the stack: this runs at every slot, and most slots keep no sample.
+  std::array<std::pair<double, UavPair>, 2 * kNumRingSamples> scored;
+  int num_scored = 0;
   for (int m = 0; m < 2; ++m) {
     if (!plan.free[m]) continue;
     for (const Vec2& unit : UnitRingOffsets()) {
@@ -95,21 +96,20 @@ std::vector<UavPair> RestartCandidates(const ScaSlot& slot, const UavPair& incum
       if (!slot.EnforcedFeasible(q) && !slot.Repair(&q)) continue;
       const double f_repaired = slot.evaluator().Crb(q);
       if (!std::isfinite(f_repaired) || !(f_repaired < bar)) continue;
-      scored.push_back({f_repaired, q});
+      scored[num_scored++] = {f_repaired, q};
     }
   }
-  std::sort(scored.begin(), scored.end(),
+  std::sort(scored.begin(), scored.begin() + num_scored,
             [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::vector<UavPair> out;
-  out.reserve(static_cast<std::size_t>(std::max(max_starts, 0)));
+  std::vector<UavPair> out;  // no allocation unless a start is kept
   // Skip starts close to the incumbent or to an accepted start: they lie in
   // a basin already explored.
   auto far = [&slot](const UavPair& a, const UavPair& b) {
     return (a.q1 - b.q1).norm() + (a.q2 - b.q2).norm() > 0.3 * slot.step_m();
   };
-  for (const auto& entry : scored) {
+  for (int k = 0; k < num_scored; ++k) {
     if (static_cast<int>(out.size()) >= max_starts) break;
-    const UavPair& q = entry.second;
+    const UavPair& q = scored[k].second;
     if (incumbent_converged && !far(q, incumbent)) continue;
     bool distinct = true;
     for (const UavPair& o : out) distinct = distinct && far(q, o);

@@ -170,3 +170,5 @@ if(BISAC_SANITIZE)
   set_tests_properties(SanitizerCanary.SignedIntegerOverflow PROPERTIES
     PASS_REGULAR_EXPRESSION "sanitizer_canary.cc:[0-9]+:[0-9]+: runtime error: signed integer overflow")
 endif()
+# The per-slot log line's fast exact number format (issue 11).
+bisac_add_test(scientific_format_test)
