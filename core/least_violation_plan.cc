@@ -1,9 +1,9 @@
 #include "core/least_violation_plan.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
-#include <vector>
 
 namespace bisac {
 namespace {
@@ -25,21 +25,20 @@ StepRadii StepRadiiOf(const SlotProblem& prob) {
   return out;
 }
 
-// Intersections of the circles (c0, r0) and (c1, r1).
-std::vector<Vec2> CircleIntersections(const Vec2& c0, double r0, const Vec2& c1,
-                                      double r1) {
-  std::vector<Vec2> out;
+// Intersections of the circles (c0, r0) and (c1, r1), written to out[0..1];
+// returns how many (0 or 2).
+int CircleIntersections(const Vec2& c0, double r0, const Vec2& c1, double r1, Vec2* out) {
   const Vec2 d = c1 - c0;
   const double dist = d.norm();
-  if (!(dist > 0.0) || dist > r0 + r1 || dist < std::abs(r0 - r1)) return out;
+  if (!(dist > 0.0) || dist > r0 + r1 || dist < std::abs(r0 - r1)) return 0;
   const double a = (r0 * r0 - r1 * r1 + dist * dist) / (2.0 * dist);
   const double h = std::sqrt(std::max(r0 * r0 - a * a, 0.0));
   const Vec2 e = d / dist;
   const Vec2 mid = c0 + a * e;
   const Vec2 perp(-e.y(), e.x());
-  out.push_back(mid + h * perp);
-  out.push_back(mid - h * perp);
-  return out;
+  out[0] = mid + h * perp;
+  out[1] = mid - h * perp;
+  return 2;
 }
 
 // The extreme horizontal distances to u_hat reachable by UAV-1 over
@@ -53,18 +52,20 @@ DistanceRange ReachableDistances(const SlotProblem& p, double r1, double r2,
                                  const Vec2& apart) {
   const Vec2 p1 = p.previous.q1, p2 = p.previous.q2, u = p.u_hat;
   const double rho_x = p.min_separation_m - r2;
-  std::vector<Vec2> cand;
-  cand.push_back(p1 + std::min(r1, (u - p1).norm()) * UnitOr(u - p1, apart));
-  cand.push_back(p1 + r1 * UnitOr(p1 - u, apart));
+  std::array<Vec2, 6> cand;  // on the stack: this runs at every slot
+  int n = 0;
+  cand[n++] = p1 + std::min(r1, (u - p1).norm()) * UnitOr(u - p1, apart);
+  cand[n++] = p1 + r1 * UnitOr(p1 - u, apart);
   if (rho_x > 0.0) {
     const Vec2 dir = UnitOr(u - p2, apart);
-    cand.push_back(p2 + rho_x * dir);
-    cand.push_back(p2 - rho_x * dir);
-    for (const Vec2& c : CircleIntersections(p1, r1, p2, rho_x)) cand.push_back(c);
+    cand[n++] = p2 + rho_x * dir;
+    cand[n++] = p2 - rho_x * dir;
+    n += CircleIntersections(p1, r1, p2, rho_x, &cand[n]);
   }
   DistanceRange out;
   out.q_lo = out.q_hi = p1 + r1 * apart;
-  for (const Vec2& c : cand) {
+  for (int i = 0; i < n; ++i) {
+    const Vec2& c = cand[i];
     const bool valid = (c - p1).norm() <= r1 * (1.0 + 1e-12) + 1e-12 &&
                        (rho_x <= 0.0 || (c - p2).norm() >= rho_x * (1.0 - 1e-12));
     if (!valid) continue;

@@ -93,9 +93,12 @@ std::vector<UavPair> RestartCandidates(const ScaSlot& slot, const UavPair& incum
       (m == 0 ? q.q1 : q.q2) = slot.previous(m) + step * unit;
       const double f = slot.evaluator().Crb(q);
       if (!(f < bar) || !std::isfinite(f)) continue;
-      if (!slot.EnforcedFeasible(q) && !slot.Repair(&q)) continue;
-      const double f_repaired = slot.evaluator().Crb(q);
-      if (!std::isfinite(f_repaired) || !(f_repaired < bar)) continue;
+      double f_repaired = f;  // a feasible sample is kept as it is
+      if (!slot.EnforcedFeasible(q)) {
+        if (!slot.Repair(&q)) continue;
+        f_repaired = slot.evaluator().Crb(q);
+        if (!std::isfinite(f_repaired) || !(f_repaired < bar)) continue;
+      }
       scored[num_scored++] = {f_repaired, q};
     }
   }
