@@ -13,6 +13,7 @@
 
 #include "core/geometry.h"
 #include "core/scenario.h"
+#include "random_channel_scenario.h"
 
 namespace bisac {
 namespace {
@@ -103,8 +104,7 @@ TEST(ChannelGain, LogSlopeMatchesCentralDifferencesAndGainIsBitIdentical) {
   // judges feasibility by it) and the analytic slope s = d ln|h|^2 / d ln d1.
   // Reference: the five-point central difference of ln Gain in x = ln d1
   // with step h = 1e-4 min(1, delta), delta = ln(d1 / H1) the distance from
-  // overhead in x. Over random scenarios (H1 in [10, 300] m, alpha in [2, 4],
-  // e1 in [5, 30], e2 in [0.05, 0.5], eps_NLoS in [0.05, 1]) and d1 in
+  // overhead in x. Over random scenarios (RandomChannelScenario) and d1 in
   // (1.001 H1, 1e3 H1): truncation h^4 |s^(5)| / 30, where s^(5) is at most
   // ~(e2 180/pi)^5 |s| ~ 3e7 |s| from the S-curve and ~30 |s| delta^-5 near
   // overhead (s ~ C / sqrt(delta) there, asin' at 1), both < 1e-8 |s|;
@@ -114,12 +114,7 @@ TEST(ChannelGain, LogSlopeMatchesCentralDifferencesAndGainIsBitIdentical) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   int checked = 0;
   for (int trial = 0; trial < 2000; ++trial) {
-    Scenario s;
-    s.altitude1_m = 10.0 + 290.0 * u01(rng);
-    s.path_loss_exponent = 2.0 + 2.0 * u01(rng);
-    s.los_e1 = 5.0 + 25.0 * u01(rng);
-    s.los_e2 = 0.05 + 0.45 * u01(rng);
-    s.nlos_factor = 0.05 + 0.95 * u01(rng);
+    Scenario s = RandomChannelScenario(rng);
     s.los_angle = trial % 2 == 0 ? LosAngle::kElevation : LosAngle::kLetter;
     const ChannelModel ch(s);
     const double d = s.altitude1_m * (1.001 + 1e3 * std::pow(u01(rng), 3.0));

@@ -14,6 +14,7 @@
 
 #include "core/channel.h"
 #include "core/scenario.h"
+#include "random_channel_scenario.h"
 
 namespace bisac {
 namespace {
@@ -226,22 +227,15 @@ TEST(RobustSnrDisc, NewtonBoundaryMatchesBisectionOnRandomScenarios) {
   // < required (the gain decreases). Independent reference: plain bisection
   // on [H1, 2^k H1] to the same stop (hi - lo <= 1e-13 hi, feasible end).
   // Both ends lie within one bracket width of the true boundary d*, so
-  // |d_max - d_ref| <= 2e-13 d*. Random scenarios: H1 in [10, 300] m, alpha
-  // in [2, 4], e1 in [5, 30], e2 in [0.05, 0.5], eps_NLoS in [0.01, 1],
-  // beta0 in [-80, -30] dB, gamma_c in [-20, 60] dB, eps in [0, 3 sqrt(t)];
+  // |d_max - d_ref| <= 2e-13 d*. Random scenarios (RandomChannelScenario),
+  // gamma_c in [-20, 60] dB, eps in [0, 3 sqrt(t)];
   // about a third come out unreachable (Gain(H1) below the requirement),
   // which must then be reported.
   std::mt19937_64 rng(4242);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   int reachable = 0, unreachable = 0;
   for (int trial = 0; trial < 3000; ++trial) {
-    Scenario s;
-    s.altitude1_m = 10.0 + 290.0 * u01(rng);
-    s.path_loss_exponent = 2.0 + 2.0 * u01(rng);
-    s.los_e1 = 5.0 + 25.0 * u01(rng);
-    s.los_e2 = 0.05 + 0.45 * u01(rng);
-    s.nlos_factor = 0.01 + 0.99 * u01(rng);
-    s.beta0_db = -80.0 + 50.0 * u01(rng);
+    Scenario s = RandomChannelScenario(rng);
     const ChannelModel ch(s);
     const SnrRequirement req = MakeSnrRequirement(ch, -20.0 + 80.0 * u01(rng));
     const double eps = 3.0 * std::sqrt(req.RequiredWorstGain()) * u01(rng);
