@@ -6,17 +6,42 @@
 
 namespace bisac {
 
+namespace {
+
+// The linear constants of the last scenario seen by this thread: a model is
+// built at every slot (SlotEvaluator) and the three pow calls were a tenth of
+// its set-up. A pure memo (the values are those of DbmToWatt / DbToLinear),
+// so results do not depend on which thread built what before.
+struct LinearConstants {
+  double tx_power_dbm = 0.0, comm_noise_dbm = 0.0, beta0_db = 0.0;
+  double tx_power_w = DbmToWatt(0.0), comm_noise_w = DbmToWatt(0.0), beta0 = DbToLinear(0.0);
+};
+
+const LinearConstants& LinearConstantsOf(const Scenario& s) {
+  thread_local LinearConstants last;
+  if (!(last.tx_power_dbm == s.tx_power_dbm && last.comm_noise_dbm == s.comm_noise_dbm &&
+        last.beta0_db == s.beta0_db)) {
+    last = {s.tx_power_dbm, s.comm_noise_dbm, s.beta0_db, DbmToWatt(s.tx_power_dbm),
+            DbmToWatt(s.comm_noise_dbm), DbToLinear(s.beta0_db)};
+  }
+  return last;
+}
+
+}  // namespace
+
 ChannelModel::ChannelModel(const Scenario& s)
     : altitude1_m_(s.altitude1_m),
       num_tx_antennas_(s.num_tx_antennas),
-      tx_power_w_(DbmToWatt(s.tx_power_dbm)),
-      comm_noise_w_(DbmToWatt(s.comm_noise_dbm)),
-      beta0_(DbToLinear(s.beta0_db)),
       alpha_(s.path_loss_exponent),
       nlos_(s.nlos_factor),
       e1_(s.los_e1),
       e2_(s.los_e2),
-      los_angle_(s.los_angle) {}
+      los_angle_(s.los_angle) {
+  const LinearConstants& c = LinearConstantsOf(s);
+  tx_power_w_ = c.tx_power_w;
+  comm_noise_w_ = c.comm_noise_w;
+  beta0_ = c.beta0;
+}
 
 double ChannelModel::LosAngleDeg(double d1_m) const {
   // H1/d1 <= 1 always; clamp against rounding.

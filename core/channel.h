@@ -58,6 +58,9 @@ class ChannelModel {
   int num_tx_antennas() const { return num_tx_antennas_; }
   double path_loss_exponent() const { return alpha_; }
 
+  // Same constants (the gain and SNR are then the same functions).
+  bool operator==(const ChannelModel&) const = default;
+
  private:
   double altitude1_m_;
   int num_tx_antennas_;

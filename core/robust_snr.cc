@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <Eigen/Eigenvalues>
 
@@ -81,26 +82,87 @@ double GainBoundary(const ChannelModel& channel, double required, double lo, dou
   return lo;
 }
 
+// The inverse of a strictly decreasing gain (los_angle = elevation) as a
+// table: ln Gain and its log-log slope (GainAndLogSlope) at kNodes points
+// x_i = ln H1 + i kStep, node 0 at d = H1 itself, out to d = H1 e^kSpan.
+// Between nodes ln d is a cubic Hermite function of ln Gain (slopes 1/s_i;
+// 0 overhead, where s = -inf): the Newton iteration below starts within
+// ~1e-7 in ln d instead of ~0.5, and Gain(H1) comes from node 0. Built
+// once per channel and thread (a pure function of the channel's constants,
+// so results do not depend on what was built before).
+class GainInverseTable {
+ public:
+  static constexpr int kNodes = 256;
+  static constexpr double kSpan = 10.0;  // ln(d_max / H1) covered
+  static constexpr double kStep = kSpan / (kNodes - 1);
+
+  explicit GainInverseTable(const ChannelModel& channel) : channel_(channel) {
+    const double h1 = channel.altitude1_m();
+    for (int i = 0; i < kNodes; ++i) {
+      x_[i] = std::log(h1) + i * kStep;
+      double slope = 0.0;
+      const double gain = channel.GainAndLogSlope(i == 0 ? h1 : std::exp(x_[i]), &slope);
+      log_gain_[i] = std::log(gain);
+      dx_dy_[i] = 1.0 / slope;
+      if (i == 0) gain_h1_ = gain;
+    }
+  }
+  const ChannelModel& channel() const { return channel_; }
+  double gain_h1() const { return gain_h1_; }
+
+  // A first trial distance for the boundary Gain(d) = required > 0, given
+  // Gain(H1) >= required: interpolated inside the table, beyond it the power
+  // law from the last node (an upper bound: beta_d decreases).
+  double Start(double required) const {
+    const double y = std::log(required);
+    if (!(y > log_gain_[kNodes - 1])) {
+      return std::exp(x_[kNodes - 1] + (log_gain_[kNodes - 1] - y) /
+                                           channel_.path_loss_exponent());
+    }
+    int lo = 0, hi = kNodes - 1;  // log_gain_[lo] >= y > log_gain_[hi]
+    while (hi - lo > 1) {
+      const int mid = (lo + hi) / 2;
+      (log_gain_[mid] >= y ? lo : hi) = mid;
+    }
+    const double dy = log_gain_[hi] - log_gain_[lo];
+    const double t = (y - log_gain_[lo]) / dy;
+    const double t2 = t * t, t3 = t2 * t;
+    const double x = (2 * t3 - 3 * t2 + 1) * x_[lo] + (t3 - 2 * t2 + t) * dy * dx_dy_[lo] +
+                     (-2 * t3 + 3 * t2) * x_[hi] + (t3 - t2) * dy * dx_dy_[hi];
+    return std::exp(x);
+  }
+
+ private:
+  ChannelModel channel_;
+  double gain_h1_ = 0.0;
+  double x_[kNodes];
+  double log_gain_[kNodes];
+  double dx_dy_[kNodes];
+};
+
+const GainInverseTable& GainInverseTableOf(const ChannelModel& channel) {
+  thread_local std::optional<GainInverseTable> table;
+  if (!table || !(table->channel() == channel)) table.emplace(channel);
+  return *table;
+}
+
 // The boundary of {d >= lo : Gain(d) >= required} for a strictly decreasing
 // gain (los_angle = elevation), given Gain(lo) >= required, to the same
 // bracket as GainBoundary (hi - lo <= 1e-13 hi, the feasible end returned),
 // or +inf when no finite distance is infeasible. Newton's method on
-// g(x) = ln Gain(e^x) - ln required, x = ln d: the gain is nearly a power law
-// of d, so g is nearly linear in x and the steps converge quadratically from
-// the first trial d0 = lo (Gain(lo) / required)^(1/alpha) (the boundary
-// if beta_d stayed at beta_d(lo); beta_d decreases, so d0 lies at or beyond
-// the boundary). Every evaluation is the exact gain and moves one end of the
-// bracket [lo, hi]; a step of less than 2e-14 in ln d (the point within
-// ~1e-14 of the boundary) is replaced by a probe 6e-14 d across the
-// boundary, which closes the bracket. A step outside the bracket bisects it
-// geometrically; after kMaxNewton evaluations the bracket is handed to
-// GainBoundary. About 5 evaluations instead of ~25 on the default scenario.
-double MonotoneGainBoundary(const ChannelModel& channel, double required, double lo,
-                            double gain_lo) {
+// g(x) = ln Gain(e^x) - ln required, x = ln d, from the first trial d
+// (GainInverseTable::Start): the gain is nearly a power law of d, so g is
+// nearly linear in x and the steps converge quadratically. Every evaluation
+// is the exact gain and moves one end of the bracket [lo, hi]; a step of
+// less than 5e-14 in ln d is replaced by a probe 2e-14 across the Newton
+// estimate, which closes the bracket (width <= 7e-14 d). A trial outside
+// the bracket bisects it geometrically; after kMaxNewton evaluations the
+// bracket is handed to GainBoundary.
+double MonotoneGainBoundary(const ChannelModel& channel, double required, double lo, double d) {
   constexpr int kMaxNewton = 12;
   const double inf = std::numeric_limits<double>::infinity();
   double hi = inf;
-  double d = lo * std::pow(gain_lo / required, 1.0 / channel.path_loss_exponent());
+  if (!(d > lo)) d = 2.0 * lo;
   for (int k = 0; k < kMaxNewton && std::isfinite(d); ++k) {
     double slope = 0.0;
     const double gain = channel.GainAndLogSlope(d, &slope);
@@ -108,8 +170,6 @@ double MonotoneGainBoundary(const ChannelModel& channel, double required, double
     (feasible ? lo : hi) = d;
     if (std::isfinite(hi) && hi - lo <= 1e-13 * hi) return lo;
     const double step = std::log(gain / required) / slope;  // ln d moves by -step
-    // Within 5e-14 of the boundary: probe 2e-14 across the Newton estimate
-    // (bracket width <= 7e-14 d).
     double next = std::abs(step) < 5e-14
                       ? d * std::exp(-step) * (feasible ? 1.0 + 2e-14 : 1.0 - 2e-14)
                       : d * std::exp(-step);
@@ -198,12 +258,13 @@ RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
   };
   if (los_angle == LosAngle::kElevation) {
     // beta_d and d^-alpha both decrease in d: the set is [H1, d_max].
-    const double gain_h1 = channel.Gain(h1);
-    if (!(gain_h1 >= disc.required_gain)) {
+    const GainInverseTable& table = GainInverseTableOf(channel);
+    if (!(table.gain_h1() >= disc.required_gain)) {
       disc.reachable = false;
       return disc;
     }
-    disc.d_max_m = MonotoneGainBoundary(channel, disc.required_gain, h1, gain_h1);
+    disc.d_max_m =
+        MonotoneGainBoundary(channel, disc.required_gain, h1, table.Start(disc.required_gain));
     disc.r_max_m = std::isfinite(disc.d_max_m) ? r_of_d(disc.d_max_m) : inf;
     return disc;
   }

@@ -8,6 +8,7 @@
 #include <complex>
 #include <limits>
 #include <random>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -134,6 +135,44 @@ TEST(ChannelGain, LogSlopeMatchesCentralDifferencesAndGainIsBitIdentical) {
   const ChannelModel ch{Scenario{}};
   EXPECT_EQ(ch.GainAndLogSlope(50.0, &slope), ch.Gain(50.0));
   EXPECT_EQ(slope, -std::numeric_limits<double>::infinity());
+}
+
+TEST(ChannelModel, LinearConstantsDoNotDependOnTheModelsBuiltBefore) {
+  // The dB -> linear conversions are memoized per thread (the last scenario):
+  // a model must hold DbmToWatt / DbToLinear of its own scenario, exactly,
+  // whatever was built before it, on this thread or another.
+  Scenario a, b;
+  b.tx_power_dbm = 33.0;
+  b.comm_noise_dbm = -105.0;
+  b.beta0_db = -55.0;
+  const ChannelModel first(a);
+  const ChannelModel other(b);
+  const ChannelModel again(a);
+  EXPECT_EQ(other.tx_power_w(), DbmToWatt(33.0));
+  EXPECT_EQ(other.comm_noise_w(), DbmToWatt(-105.0));
+  EXPECT_EQ(again.tx_power_w(), DbmToWatt(a.tx_power_dbm));
+  EXPECT_EQ(again.comm_noise_w(), DbmToWatt(a.comm_noise_dbm));
+  // beta0 through the gain: Gain(d) = beta0 (P + (1 - P) eps_NLoS) d^-alpha,
+  // and the two scenarios differ only in beta0 among the gain's constants.
+  const double d = 123.0;
+  EXPECT_EQ(again.Gain(d), first.Gain(d));
+  EXPECT_NEAR(other.Gain(d) / first.Gain(d), DbToLinear(5.0), 1e-15 * DbToLinear(5.0));
+  double gain_on_thread = 0.0;
+  std::thread([&] {
+    const ChannelModel warm(b);
+    gain_on_thread = ChannelModel(a).Gain(d) + 0.0 * warm.Gain(d);
+  }).join();
+  EXPECT_EQ(gain_on_thread, first.Gain(d));
+  // Signed zero and NaN keys: -0 dB converts like 0 dB; a NaN never matches.
+  Scenario z = a;
+  z.beta0_db = 0.0;
+  Scenario nz = a;
+  nz.beta0_db = -0.0;
+  EXPECT_EQ(ChannelModel(z).Gain(d), ChannelModel(nz).Gain(d));
+  Scenario bad = a;
+  bad.tx_power_dbm = std::nan("");
+  EXPECT_TRUE(std::isnan(ChannelModel(bad).tx_power_w()));
+  EXPECT_EQ(ChannelModel(a).tx_power_w(), DbmToWatt(a.tx_power_dbm));
 }
 
 TEST(ChannelVector, NormIsGainAndSteeringHasUnitNorm) {
