@@ -86,8 +86,10 @@ double GainBoundary(const ChannelModel& channel, double required, double lo, dou
 // table: ln Gain and its log-log slope (GainAndLogSlope) at kNodes points
 // x_i = ln H1 + i kStep, node 0 at d = H1 itself, out to d = H1 e^kSpan.
 // Between nodes ln d is a cubic Hermite function of ln Gain (slopes 1/s_i;
-// 0 overhead, where s = -inf): the Newton iteration below starts within
-// ~1e-7 in ln d instead of ~0.5, and Gain(H1) comes from node 0. Built
+// 0 overhead, where s = -inf): the Newton iteration below starts close
+// enough that one step and the closing probe follow (3 evaluations per disc
+// on the default scenario instead of ~6 from the power-law guess
+// H1 (Gain(H1) / required)^(1/alpha)), and Gain(H1) comes from node 0. Built
 // once per channel and thread (a pure function of the channel's constants,
 // so results do not depend on what was built before).
 class GainInverseTable {
