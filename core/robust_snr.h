@@ -69,8 +69,9 @@ struct RobustDisc {
 
 // Computes the feasible distances for channel error bound eps. With
 // los_angle = elevation the gain is strictly decreasing in d and r_max is
-// found by a bracketing root finder (Illinois false position, bracket width
-// 1e-13 d, the feasible end returned); otherwise the gain is scanned on a log grid of d in
+// found by safeguarded Newton steps in ln d, started from a per-channel table
+// of the gain's inverse, to the bracket width 1e-13 d with the feasible end
+// returned (every feasibility decision by the exact Gain); otherwise the gain is scanned on a log grid of d in
 // [H1, 1e4 H1] (4096 points), r_max is the largest feasible grid point refined
 // by the same root finder, and is_disc says whether every grid point below it is feasible.
 RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
