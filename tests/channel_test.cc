@@ -3,15 +3,18 @@
 // MRT beamformer and the SNR, against values worked by hand.
 #include "core/channel.h"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <random>
+#include <thread>
 
 #include <gtest/gtest.h>
 
 #include "core/geometry.h"
 #include "core/scenario.h"
+#include "random_channel_scenario.h"
 
 namespace bisac {
 namespace {
@@ -95,6 +98,81 @@ TEST(ChannelGain, ElevationGainDecreasesWithDistance) {
     ASSERT_LT(g, prev) << "d = " << d;
     prev = g;
   }
+}
+
+TEST(ChannelGain, LogSlopeMatchesCentralDifferencesAndGainIsBitIdentical) {
+  // GainAndLogSlope must return exactly Gain(d1) (the robust-SNR root finder
+  // judges feasibility by it) and the analytic slope s = d ln|h|^2 / d ln d1.
+  // Reference: the five-point central difference of ln Gain in x = ln d1
+  // with step h = 1e-4 min(1, delta), delta = ln(d1 / H1) the distance from
+  // overhead in x. Over random scenarios (RandomChannelScenario) and d1 in
+  // (1.001 H1, 1e3 H1): truncation h^4 |s^(5)| / 30, where s^(5) is at most
+  // ~(e2 180/pi)^5 |s| ~ 3e7 |s| from the S-curve and ~30 |s| delta^-5 near
+  // overhead (s ~ C / sqrt(delta) there, asin' at 1), both < 1e-8 |s|;
+  // rounding 1.5 ulp(ln Gain) / h ~ 1.5 * 4e-15 / 1e-7 = 6e-8. Budget: 1e-6
+  // relative plus 1e-7 absolute (worst seen: 1.4 % of it). Both conventions.
+  std::mt19937_64 rng(20261215);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  int checked = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    Scenario s = RandomChannelScenario(rng);
+    s.los_angle = trial % 2 == 0 ? LosAngle::kElevation : LosAngle::kLetter;
+    const ChannelModel ch(s);
+    const double d = s.altitude1_m * (1.001 + 1e3 * std::pow(u01(rng), 3.0));
+    double slope = 0.0;
+    const double g = ch.GainAndLogSlope(d, &slope);
+    ASSERT_EQ(g, ch.Gain(d)) << "trial " << trial << ", d = " << d;
+    const double h = 1e-4 * std::min(1.0, std::log(d / s.altitude1_m));
+    auto ln_gain = [&](double k) { return std::log(ch.Gain(d * std::exp(k * h))); };
+    const double fd =
+        (8.0 * (ln_gain(1) - ln_gain(-1)) - (ln_gain(2) - ln_gain(-2))) / (12.0 * h);
+    EXPECT_NEAR(slope, fd, 1e-6 * std::abs(fd) + 1e-7) << "trial " << trial << ", d = " << d;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2000);
+  // Overhead: the elevation slope is -inf (asin' is infinite at 1), the gain finite.
+  double slope = 0.0;
+  const ChannelModel ch{Scenario{}};
+  EXPECT_EQ(ch.GainAndLogSlope(50.0, &slope), ch.Gain(50.0));
+  EXPECT_EQ(slope, -std::numeric_limits<double>::infinity());
+}
+
+TEST(ChannelModel, LinearConstantsDoNotDependOnTheModelsBuiltBefore) {
+  // The dB -> linear conversions are memoized per thread (the last scenario):
+  // a model must hold DbmToWatt / DbToLinear of its own scenario, exactly,
+  // whatever was built before it, on this thread or another.
+  Scenario a, b;
+  b.tx_power_dbm = 33.0;
+  b.comm_noise_dbm = -105.0;
+  b.beta0_db = -55.0;
+  const ChannelModel first(a);
+  const ChannelModel other(b);
+  const ChannelModel again(a);
+  EXPECT_EQ(other.tx_power_w(), DbmToWatt(33.0));
+  EXPECT_EQ(other.comm_noise_w(), DbmToWatt(-105.0));
+  EXPECT_EQ(again.tx_power_w(), DbmToWatt(a.tx_power_dbm));
+  EXPECT_EQ(again.comm_noise_w(), DbmToWatt(a.comm_noise_dbm));
+  // beta0 through the gain: Gain(d) = beta0 (P + (1 - P) eps_NLoS) d^-alpha,
+  // and the two scenarios differ only in beta0 among the gain's constants.
+  const double d = 123.0;
+  EXPECT_EQ(again.Gain(d), first.Gain(d));
+  EXPECT_NEAR(other.Gain(d) / first.Gain(d), DbToLinear(5.0), 1e-15 * DbToLinear(5.0));
+  double gain_on_thread = 0.0;
+  std::thread([&] {
+    const ChannelModel warm(b);
+    gain_on_thread = ChannelModel(a).Gain(d) + 0.0 * warm.Gain(d);
+  }).join();
+  EXPECT_EQ(gain_on_thread, first.Gain(d));
+  // Signed zero and NaN keys: -0 dB converts like 0 dB; a NaN never matches.
+  Scenario z = a;
+  z.beta0_db = 0.0;
+  Scenario nz = a;
+  nz.beta0_db = -0.0;
+  EXPECT_EQ(ChannelModel(z).Gain(d), ChannelModel(nz).Gain(d));
+  Scenario bad = a;
+  bad.tx_power_dbm = std::nan("");
+  EXPECT_TRUE(std::isnan(ChannelModel(bad).tx_power_w()));
+  EXPECT_EQ(ChannelModel(a).tx_power_w(), DbmToWatt(a.tx_power_dbm));
 }
 
 TEST(ChannelVector, NormIsGainAndSteeringHasUnitNorm) {
