@@ -20,8 +20,17 @@
 // PSD too), so no subtraction cancels; with A = 0 it is the CRB above.
 // Derivatives (C = (A + P)^-1, P_i = dP/dq_i, P_ij = d^2P/dq_i dq_j):
 //   df/dq_i = -tr(C^2 P_i),   d^2f/dq_i dq_j = 2 tr(C^2 P_i C P_j) - tr(C^2 P_ij).
+//
+// With A = 0 the CRB is a ratio of scalars (the Cauchy-Binet form above):
+//   CRB = S / D = N / (kappa c^2),  N = rho1^2 d2^6 + rho2^2 d1^6,  c = r1 x r2,
+// so its Hessian is that of a product, in closed form (crb.cc):
+//   nabla^2 CRB = CRB [nabla^2 N / N - v v^T + g g^T + 2 e e^T - (2 / c) nabla^2 c],
+//   v = nabla N / N,  e = nabla c / c,  g = v - 2 e = nabla log CRB,
+// a few dozen flops against the trace formula's 4 x 4 products of 2 x 2 matrices.
 #ifndef BISAC_CORE_CRB_H_
 #define BISAC_CORE_CRB_H_
+
+#include <array>
 
 #include <Eigen/Core>
 
@@ -73,10 +82,21 @@ class CrbModel {
 
   // The same objective with its gradient J_crb_q [m^2/m] and exact Hessian
   // H_crb_q [m^2/m^2] over q = (q1x, q1y, q2x, q2y), in closed form (the
-  // Newton surrogate of the SCA, eq. 28 to second order). +infinity (J, H
-  // NaN) where A + P is singular.
+  // Newton surrogate of the SCA, eq. 28 to second order). Only the blocks of
+  // the UAVs marked in `free` are computed (the others are 0: a held UAV's
+  // rows and columns are not needed); the gradient is always complete. With
+  // A == 0 the value and gradient are those of Crb() (bit-identical) and H
+  // is the ratio form above; otherwise the trace formula (PcrbHessianTraces).
+  // +infinity (J, H NaN) where A + P is singular.
   double PcrbHessian(const Vec2& u, const UavPair& q, const Mat2& prior_information,
-                     Vec4* J_crb_q, Mat4* H_crb_q) const;
+                     Vec4* J_crb_q, Mat4* H_crb_q,
+                     std::array<bool, 2> free = {true, true}) const;
+  // The trace formula d^2f/dq_i dq_j = 2 tr(C^2 P_i C P_j) - tr(C^2 P_ij) for
+  // any A (the general path of PcrbHessian, and the reference its A = 0
+  // closed form is tested against).
+  double PcrbHessianTraces(const Vec2& u, const UavPair& q, const Mat2& prior_information,
+                           Vec4* J_crb_q, Mat4* H_crb_q,
+                           std::array<bool, 2> free = {true, true}) const;
 
   double kappa() const { return kappa_; }
 

@@ -56,7 +56,7 @@ double ScaSlot::Objective(const UavPair& q, Vec4* J_f_x, Mat4* H_f_x) const {
     f = ev_.Crb(q, &j1, &j2);
     j << j1, j2;
   } else {
-    f = ev_.CrbHessian(q, &j, &h);
+    f = ev_.CrbHessian(q, &j, &h, plan_.free);  // a held UAV's blocks are not needed
   }
   if (J_f_x != nullptr) J_f_x->setZero();
   if (H_f_x != nullptr) H_f_x->setZero();

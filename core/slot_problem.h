@@ -97,10 +97,11 @@ class SlotEvaluator {
     return crb_.Pcrb(problem_.u_hat, q, problem_.prior_information, J_crb_q1, J_crb_q2);
   }
   // The same with its gradient and exact Hessian over q = (q1, q2)
-  // (CrbModel::PcrbHessian).
-  double CrbHessian(const UavPair& q, Vec4* J_crb_q, Mat4* H_crb_q) const {
+  // (CrbModel::PcrbHessian; H only for the UAVs marked in free).
+  double CrbHessian(const UavPair& q, Vec4* J_crb_q, Mat4* H_crb_q,
+                    std::array<bool, 2> free = {true, true}) const {
     return crb_.PcrbHessian(problem_.u_hat, q, problem_.prior_information, J_crb_q,
-                            H_crb_q);
+                            H_crb_q, free);
   }
 
   SlotViolations Violations(const UavPair& q) const;

@@ -4,6 +4,8 @@
 // differences, a hand-worked value, and the single-UAV sensing optimum.
 #include "core/crb.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -297,6 +299,39 @@ Mat2 RandomPriorInformation(std::mt19937_64& rng) {
   return m.inverse();
 }
 
+// A geometry near the singular set: the angle between r1 and r2 has |sin| in
+// [1e-3, 1e-2] (the target nearly on the line through both UAVs), and in a
+// third of the draws UAV-1 is within [0.05, 2] m of the point above the
+// target. ell and the cancellation of cross(r1, r2) follow from sin_angle
+// (returned), as in RandomGeometry.
+Geometry NearSingularGeometry(std::mt19937_64& rng, double altitude, double* sin_angle) {
+  std::uniform_real_distribution<double> pos(0.0, 400.0), unit(0.0, 1.0);
+  const double kPi = 3.14159265358979323846;
+  Geometry g;
+  g.u = Vec2(pos(rng), pos(rng));
+  const double phi1 = 2.0 * kPi * unit(rng);
+  const double rho1 = unit(rng) < 1.0 / 3.0 ? 0.05 + 1.95 * unit(rng) : 20.0 + 200.0 * unit(rng);
+  const double rho2 = 20.0 + 200.0 * unit(rng);
+  const double s = std::pow(10.0, -3.0 + unit(rng)) * (unit(rng) < 0.5 ? 1.0 : -1.0);
+  // r2 at angle asin(s) from r1, or from -r1 (the UAVs on both sides of u).
+  const double phi2 = phi1 + std::asin(s) + (unit(rng) < 0.5 ? 0.0 : kPi);
+  g.q.q1 = g.u - rho1 * Vec2(std::cos(phi1), std::sin(phi1));
+  g.q.q2 = g.u - rho2 * Vec2(std::cos(phi2), std::sin(phi2));
+  const Vec2 r1 = g.u - g.q.q1, r2 = g.u - g.q.q2;
+  *sin_angle = std::abs(Cross(r1, r2)) / (r1.norm() * r2.norm());
+  g.ell = std::min({altitude / 6.0, r1.norm() * *sin_angle, r2.norm() * *sin_angle});
+  return g;
+}
+
+// Which Hessian path of CrbModel a test exercises.
+enum class HessianPath { kDefault, kTraces };
+
+double Hessian(const CrbModel& model, HessianPath path, const Geometry& g, const Mat2& a,
+               Vec4* j, Mat4* hess, std::array<bool, 2> free = {true, true}) {
+  return path == HessianPath::kDefault ? model.PcrbHessian(g.u, g.q, a, j, hess, free)
+                                       : model.PcrbHessianTraces(g.u, g.q, a, j, hess, free);
+}
+
 // Central differences of the analytic gradient of the objective with prior
 // information a give its Hessian column by column.
 //   Error budget, for D(h) = (J(q + h e_k) - J(q - h e_k)) / 2h:
@@ -304,30 +339,34 @@ Mat2 RandomPriorInformation(std::mt19937_64& rng) {
 //    we allow twice that (as in the gradient test).
 //  * rounding: the gradient is computed to an absolute accuracy of
 //    delta_j f / ell (~60 operations on terms of size f / ell, and the
-//    cancellation of cross, <= 10 eps, enters through C): delta_j = 256 eps is
-//    generous. D(h) then errs by <= delta_j (f / ell) / h.
+//    cancellation of cross, <= eps / sin_angle, enters through C): delta_j =
+//    256 eps / (10 sin_angle) is generous (256 eps for |sin| >= 0.1).
+//    D(h) then errs by <= delta_j (f / ell) / h.
 //  tol = 2 |D(2h) - D(h)| / 3 + 2 delta_j f / (ell h).
 // With h = 1e-4 ell the rounding part is 2 * 256 * 2.2e-16 / 1e-4 = 1.1e-9
-// f / ell^2; we assert tol <= 1e-5 f / ell^2 so the test stays sharp: a wrong
-// Hessian term is O(f / ell^2).
+// f / ell^2 (1.1e-7 at sin_angle = 1e-3); we assert tol <= 1e-5 f / ell^2 so
+// the test stays sharp: a wrong Hessian term is O(f / ell^2).
 void ExpectHessianMatchesCentralDifferences(const CrbModel& model, const Geometry& g,
-                                            const Mat2& a, int trial) {
+                                            const Mat2& a, int trial,
+                                            HessianPath path = HessianPath::kDefault,
+                                            double sin_angle = 0.1) {
   Vec4 j;
   Mat4 hess;
-  const double f = model.PcrbHessian(g.u, g.q, a, &j, &hess);
+  const double f = Hessian(model, path, g, a, &j, &hess);
   ASSERT_TRUE(std::isfinite(f));
   EXPECT_EQ(hess, hess.transpose());
-  const double delta_j = 256.0 * kEps;
+  const double delta_j = 256.0 * kEps * std::max(1.0, 0.1 / sin_angle);
   const double h = 1e-4 * g.ell;
   for (int k = 0; k < 4; ++k) {
     auto diff = [&](double step) {
-      UavPair qp = g.q, qm = g.q;
-      (k < 2 ? qp.q1 : qp.q2)[k % 2] += step;
-      (k < 2 ? qm.q1 : qm.q2)[k % 2] -= step;
-      const double width = (k < 2 ? qp.q1 : qp.q2)[k % 2] - (k < 2 ? qm.q1 : qm.q2)[k % 2];
+      Geometry gp = g, gm = g;
+      (k < 2 ? gp.q.q1 : gp.q.q2)[k % 2] += step;
+      (k < 2 ? gm.q.q1 : gm.q.q2)[k % 2] -= step;
+      const double width =
+          (k < 2 ? gp.q.q1 : gp.q.q2)[k % 2] - (k < 2 ? gm.q.q1 : gm.q.q2)[k % 2];
       Vec4 jp, jm;
-      model.PcrbHessian(g.u, qp, a, &jp, nullptr);
-      model.PcrbHessian(g.u, qm, a, &jm, nullptr);
+      Hessian(model, path, gp, a, &jp, nullptr);
+      Hessian(model, path, gm, a, &jm, nullptr);
       return Vec4((jp - jm) / width);
     };
     const Vec4 d1 = diff(h);
@@ -345,6 +384,92 @@ TEST(CrbHessian, MatchesCentralDifferencesOfTheGradientOn200Geometries) {
   ForRandomGeometries(515151, 200, [](const CrbModel& model, const Geometry& g,
                                       std::mt19937_64&, int trial) {
     ExpectHessianMatchesCentralDifferences(model, g, Mat2::Zero(), trial);
+    ExpectHessianMatchesCentralDifferences(model, g, Mat2::Zero(), trial,
+                                           HessianPath::kTraces);
+  });
+}
+
+// The A = 0 ratio form (and the trace formula) where the CRB is nearly
+// singular: the angle at the target down to 1e-3, a UAV nearly above it.
+TEST(CrbHessian, MatchesCentralDifferencesNearSingularGeometries) {
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(525252);
+  for (int trial = 0; trial < 300; ++trial) {
+    double sin_angle = 0.0;
+    const Geometry g = NearSingularGeometry(rng, s.altitude1_m, &sin_angle);
+    ExpectHessianMatchesCentralDifferences(model, g, Mat2::Zero(), trial,
+                                           HessianPath::kDefault, sin_angle);
+    ExpectHessianMatchesCentralDifferences(model, g, Mat2::Zero(), trial,
+                                           HessianPath::kTraces, sin_angle);
+  }
+}
+
+// The ratio form (PcrbHessian at A = 0) equals the trace formula to
+// rounding, on 2000 regular and 2000 near-singular geometries.
+//   Error budget: the ratio form is accurate to a few eps of max|H| (checked
+// against 50-digit arithmetic while writing it: 1-60 eps; it adds terms of
+// at most that size). The trace formula sums 2 tr(C^2 P_i C P_j) -
+// tr(C^2 P_ij), C = P^-1 entering three times against the f ~ 1 / lambda_min
+// scale of H: terms up to cond(P)^2 max|H|, ~100 operations each, so per entry
+//   |H_ratio - H_traces| <= 64 eps max|H| cond(P)^2
+// (observed: <= 9 eps max|H| cond^2 here). The value and gradient are
+// Crb()'s bit for bit; the trace formula's value agrees to 64 eps cond.
+TEST(CrbHessian, RatioFormEqualsTraceFormulaToRounding) {
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(535353);
+  for (int trial = 0; trial < 4000; ++trial) {
+    double sin_angle = 0.0;
+    const Geometry g = trial % 2 == 0 ? RandomGeometry(rng, s.altitude1_m)
+                                      : NearSingularGeometry(rng, s.altitude1_m, &sin_angle);
+    Vec4 j, jt;
+    Mat4 h, ht;
+    const double f = model.PcrbHessian(g.u, g.q, Mat2::Zero(), &j, &h);
+    const double ft = model.PcrbHessianTraces(g.u, g.q, Mat2::Zero(), &jt, &ht);
+    Vec2 j1, j2;
+    ASSERT_EQ(f, model.Crb(g.u, g.q, &j1, &j2)) << "trial " << trial;
+    EXPECT_EQ(j.head<2>(), j1) << "trial " << trial;
+    EXPECT_EQ(j.tail<2>(), j2) << "trial " << trial;
+    EXPECT_EQ(h, h.transpose());
+    const Eigen::SelfAdjointEigenSolver<Mat2> es(model.Fim(g.u, g.q).Matrix());
+    const double cond = es.eigenvalues()[1] / es.eigenvalues()[0];
+    EXPECT_NEAR(f, ft, 64.0 * kEps * cond * f) << "trial " << trial;
+    const double tol = 64.0 * kEps * ht.cwiseAbs().maxCoeff() * cond * cond;
+    for (int i = 0; i < 4; ++i) {
+      for (int k = 0; k < 4; ++k) {
+        EXPECT_NEAR(h(i, k), ht(i, k), tol) << "trial " << trial << " H(" << i << ", " << k << ")";
+      }
+    }
+  }
+}
+
+// With one UAV held, PcrbHessian fills that UAV's rows and columns with 0
+// and the free UAV's block bit-identically to the full Hessian (both paths,
+// with and without a prior); the gradient is the full one.
+TEST(CrbHessian, FreeMaskComputesTheFreeBlocksOnly) {
+  ForRandomGeometries(545454, 200, [](const CrbModel& model, const Geometry& g,
+                                      std::mt19937_64& rng, int trial) {
+    const Mat2 prior = RandomPriorInformation(rng);
+    for (const Mat2& a : {Mat2(Mat2::Zero()), prior}) {
+      for (HessianPath path : {HessianPath::kDefault, HessianPath::kTraces}) {
+        Vec4 j_full;
+        Mat4 h_full;
+        const double f = Hessian(model, path, g, a, &j_full, &h_full);
+        for (int held = 0; held < 2; ++held) {
+          std::array<bool, 2> free = {true, true};
+          free[held] = false;
+          Vec4 j;
+          Mat4 h;
+          EXPECT_EQ(Hessian(model, path, g, a, &j, &h, free), f) << "trial " << trial;
+          EXPECT_EQ(j, j_full) << "trial " << trial;
+          const int m = 1 - held;
+          Mat4 expected = Mat4::Zero();
+          expected.block<2, 2>(2 * m, 2 * m) = h_full.block<2, 2>(2 * m, 2 * m);
+          EXPECT_EQ(h, expected) << "trial " << trial << " held UAV-" << (held + 1);
+        }
+      }
+    }
   });
 }
 
