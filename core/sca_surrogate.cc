@@ -82,9 +82,48 @@ bool PositiveDefinite(const Mat4& h, int n) {
   return true;
 }
 
+// [h]_+ of a symmetric 2 x 2 block in closed form: eigenvalues
+// lambda_pm = m +- sqrt(((a - c) / 2)^2 + b^2), m = (a + c) / 2, the smaller
+// in magnitude as det / (the larger) (no cancellation). With lambda_- < 0 <
+// lambda_+, [h]_+ = lambda_+ v v^T and v v^T = (h - lambda_- I) / (lambda_+ -
+// lambda_-) (Cayley-Hamilton), so no eigenvector is formed.
+Mat4 PositivePart2(const Mat4& h) {
+  Mat4 out = Mat4::Zero();
+  const double a = h(0, 0), b = h(0, 1), c = h(1, 1);
+  const double det = a * c - b * b;
+  if (a > 0.0 && det > 0.0) {  // positive definite: h itself
+    out.topLeftCorner<2, 2>() = h.topLeftCorner<2, 2>();
+    return out;
+  }
+  const double m = 0.5 * (a + c);
+  const double rad = std::hypot(0.5 * (a - c), b);
+  if (!(rad > 0.0)) {  // a multiple of I (a = c <= 0 here, b = 0): [h]_+ = 0
+    return out;
+  }
+  double hi, lo;
+  if (m >= 0.0) {
+    hi = m + rad;
+    lo = det / hi;
+  } else {
+    lo = m - rad;
+    hi = det / lo;
+  }
+  if (!(hi > 0.0)) return out;  // negative semi-definite
+  if (!(lo < 0.0)) {            // PSD with a zero eigenvalue: h itself
+    out.topLeftCorner<2, 2>() = h.topLeftCorner<2, 2>();
+    return out;
+  }
+  const double k = hi / (hi - lo);
+  out(0, 0) = k * (a - lo);
+  out(1, 1) = k * (c - lo);
+  out(0, 1) = out(1, 0) = k * b;
+  return out;
+}
+
 }  // namespace
 
 Mat4 PositivePart(const Mat4& h, int n) {
+  if (n == 2) return PositivePart2(h);
   Mat4 out = Mat4::Zero();
   if (n <= 0 || n > 4) return out;
   auto copy_block = [&] {

@@ -170,3 +170,5 @@ if(BISAC_SANITIZE)
   set_tests_properties(SanitizerCanary.SignedIntegerOverflow PROPERTIES
     PASS_REGULAR_EXPRESSION "sanitizer_canary.cc:[0-9]+:[0-9]+: runtime error: signed integer overflow")
 endif()
+# The surrogate's curvature, [H]_+ (issue 11).
+bisac_add_test(sca_surrogate_test)
