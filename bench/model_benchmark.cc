@@ -1,7 +1,8 @@
-// Microbenchmarks of the system model (core/): CRB and its gradient, EKF
+// Microbenchmarks of the system model (core/): CRB, its gradient and Hessian, EKF
 // predict and update, and the robust-SNR test (LMI search against the closed form).
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <vector>
 
 #include "core/channel.h"
@@ -55,6 +56,43 @@ void BM_CrbValueAndGradient(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CrbValueAndGradient);
+
+// The exact Hessian of the slot objective (CrbModel::PcrbHessian): the A = 0
+// ratio form (the default `crb` objective), the trace formula it replaced,
+// one UAV's block only (a held UAV-2, semi-dynamic), and with a prior (pcrb).
+void CrbHessian(benchmark::State& state, bool traces, bool prior, std::array<bool, 2> free) {
+  const Scenario s;
+  const CrbModel crb(s);
+  const Geometries g(256);
+  Mat2 a = Mat2::Zero();
+  if (prior) a << 0.4, 0.05, 0.05, 0.2;
+  Vec4 j;
+  Mat4 h;
+  int i = 0;
+  for (auto _ : state) {
+    const UavPair q{g.q1[i], g.q2[i]};
+    benchmark::DoNotOptimize(traces ? crb.PcrbHessianTraces(g.u[i], q, a, &j, &h, free)
+                                    : crb.PcrbHessian(g.u[i], q, a, &j, &h, free));
+    benchmark::DoNotOptimize(h);
+    i = (i + 1) & 255;
+  }
+}
+void BM_CrbHessian(benchmark::State& state) { CrbHessian(state, false, false, {true, true}); }
+void BM_CrbHessianUav1(benchmark::State& state) {
+  CrbHessian(state, false, false, {true, false});
+}
+void BM_CrbHessianTraces(benchmark::State& state) {
+  CrbHessian(state, true, false, {true, true});
+}
+void BM_CrbHessianTracesUav1(benchmark::State& state) {
+  CrbHessian(state, true, false, {true, false});
+}
+void BM_PcrbHessian(benchmark::State& state) { CrbHessian(state, false, true, {true, true}); }
+BENCHMARK(BM_CrbHessian);
+BENCHMARK(BM_CrbHessianUav1);
+BENCHMARK(BM_CrbHessianTraces);
+BENCHMARK(BM_CrbHessianTracesUav1);
+BENCHMARK(BM_PcrbHessian);
 
 void BM_EkfPredict(benchmark::State& state) {
   const Scenario s;

@@ -63,7 +63,8 @@ bool Singular(const CrbTerms& t) { return !(t.det > 0.0) || !std::isfinite(t.det
 // dw_m/dq_m = 6 w_m r_m / d_m^2 (d(d^-6) = -6 d^-8 (d d^2 / 2), dd^2/dq = -2r),
 // drho_m^2/dq_m = -2 r_m, dcross/dq1 = (-r2y, r2x), dcross/dq2 = (r1y, -r1x).
 // dCRB = (dS - CRB dD) / D with dD = D (dw_m / w_m + 2 dcross / cross).
-void CrbGradient(const CrbTerms& t, double crb, Vec2* J_crb_q1, Vec2* J_crb_q2) {
+// Always inlined: a call would spill CrbTerms to memory on Crb's value path.
+[[gnu::always_inline]] inline void CrbGradient(const CrbTerms& t, double crb, Vec2* J_crb_q1, Vec2* J_crb_q2) {
   if (J_crb_q1 != nullptr) {
     const Vec2 dw1 = (6.0 * t.w1 / t.d1_sq) * t.r1;
     const Vec2 ds = dw1 * t.rho1_sq - 2.0 * t.w1 * t.r1;
@@ -142,7 +143,7 @@ double CrbModel::Crb(const Vec2& u, const UavPair& q, Vec2* J_crb_q1,
     return std::numeric_limits<double>::infinity();
   }
   const double crb = t.s / t.det;
-  CrbGradient(t, crb, J_crb_q1, J_crb_q2);
+  if (J_crb_q1 != nullptr || J_crb_q2 != nullptr) CrbGradient(t, crb, J_crb_q1, J_crb_q2);
   return crb;
 }
 
