@@ -59,6 +59,14 @@ CrbTerms Terms(const Vec2& u, const UavPair& q, double h1_sq, double h2_sq, doub
 
 bool Singular(const CrbTerms& t) { return !(t.det > 0.0) || !std::isfinite(t.det); }
 
+// Where the objective is unbounded: every requested derivative NaN, +infinity.
+template <typename... Out>
+double Unbounded(Out*... out) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ((out != nullptr ? void(out->setConstant(nan)) : void()), ...);
+  return std::numeric_limits<double>::infinity();
+}
+
 // dCRB/dq_m of CRB = S / D (eq. 28's gradient):
 // dw_m/dq_m = 6 w_m r_m / d_m^2 (d(d^-6) = -6 d^-8 (d d^2 / 2), dd^2/dq = -2r),
 // drho_m^2/dq_m = -2 r_m, dcross/dq1 = (-r2y, r2x), dcross/dq2 = (r1y, -r1x).
@@ -136,12 +144,7 @@ void CrbHessianRatio(const CrbTerms& t, double crb, std::array<bool, 2> free, Ma
 double CrbModel::Crb(const Vec2& u, const UavPair& q, Vec2* J_crb_q1,
                      Vec2* J_crb_q2) const {
   const CrbTerms t = Terms(u, q, h1_sq_, h2_sq_, kappa_);
-  if (Singular(t)) {
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    if (J_crb_q1 != nullptr) J_crb_q1->setConstant(nan);
-    if (J_crb_q2 != nullptr) J_crb_q2->setConstant(nan);
-    return std::numeric_limits<double>::infinity();
-  }
+  if (Singular(t)) return Unbounded(J_crb_q1, J_crb_q2);
   const double crb = t.s / t.det;
   if (J_crb_q1 != nullptr || J_crb_q2 != nullptr) CrbGradient(t, crb, J_crb_q1, J_crb_q2);
   return crb;
@@ -208,12 +211,7 @@ double CrbModel::PcrbHessian(const Vec2& u, const UavPair& q, const Mat2& a,
                              Vec4* J_crb_q, Mat4* H_crb_q, std::array<bool, 2> free) const {
   if (!a.isZero(0.0)) return PcrbHessianTraces(u, q, a, J_crb_q, H_crb_q, free);
   const CrbTerms t = Terms(u, q, h1_sq_, h2_sq_, kappa_);
-  if (Singular(t)) {
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    if (J_crb_q != nullptr) J_crb_q->setConstant(nan);
-    if (H_crb_q != nullptr) H_crb_q->setConstant(nan);
-    return std::numeric_limits<double>::infinity();
-  }
+  if (Singular(t)) return Unbounded(J_crb_q, H_crb_q);
   const double crb = t.s / t.det;
   if (J_crb_q != nullptr) {
     Vec2 j1, j2;
@@ -241,12 +239,7 @@ double CrbModel::PcrbHessianTraces(const Vec2& u, const UavPair& q, const Mat2& 
   const double det = (a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0)) + w1 * w2 * cross * cross +
                      w1 * r[0].dot(adj_a * r[0]) + w2 * r[1].dot(adj_a * r[1]);
   const Mat2 j = a + leg[0].p + leg[1].p;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (!(det > 0.0) || !std::isfinite(det)) {
-    if (J_crb_q != nullptr) J_crb_q->setConstant(nan);
-    if (H_crb_q != nullptr) H_crb_q->setConstant(nan);
-    return std::numeric_limits<double>::infinity();
-  }
+  if (!(det > 0.0) || !std::isfinite(det)) return Unbounded(J_crb_q, H_crb_q);
   Mat2 c;  // (A + P)^-1 = adj(A + P) / det
   c << j(1, 1), -j(0, 1), -j(1, 0), j(0, 0);
   c /= det;
