@@ -139,15 +139,22 @@ void CrbHessianRatio(const CrbTerms& t, double crb, std::array<bool, 2> free, Ma
   }
 }
 
-}  // namespace
-
-double CrbModel::Crb(const Vec2& u, const UavPair& q, Vec2* J_crb_q1,
-                     Vec2* J_crb_q2) const {
-  const CrbTerms t = Terms(u, q, h1_sq_, h2_sq_, kappa_);
+// CRB = S / D and its gradient (CrbModel::Crb); always inlined, so that
+// Pcrb's A = 0 path (the SCA's and the starts' most frequent call) costs
+// no more than Crb itself.
+[[gnu::always_inline]] inline double CrbAt(const CrbTerms& t, Vec2* J_crb_q1,
+                                           Vec2* J_crb_q2) {
   if (Singular(t)) return Unbounded(J_crb_q1, J_crb_q2);
   const double crb = t.s / t.det;
   if (J_crb_q1 != nullptr || J_crb_q2 != nullptr) CrbGradient(t, crb, J_crb_q1, J_crb_q2);
   return crb;
+}
+
+}  // namespace
+
+double CrbModel::Crb(const Vec2& u, const UavPair& q, Vec2* J_crb_q1,
+                     Vec2* J_crb_q2) const {
+  return CrbAt(Terms(u, q, h1_sq_, h2_sq_, kappa_), J_crb_q1, J_crb_q2);
 }
 
 namespace {
@@ -198,7 +205,7 @@ LegDerivatives Leg(const Vec2& r, double d_sq, double kappa, bool second) {
 
 double CrbModel::Pcrb(const Vec2& u, const UavPair& q, const Mat2& a, Vec2* J_crb_q1,
                       Vec2* J_crb_q2) const {
-  if (a.isZero(0.0)) return Crb(u, q, J_crb_q1, J_crb_q2);
+  if (a.isZero(0.0)) return CrbAt(Terms(u, q, h1_sq_, h2_sq_, kappa_), J_crb_q1, J_crb_q2);
   Vec4 j;
   const bool want = J_crb_q1 != nullptr || J_crb_q2 != nullptr;
   const double f = PcrbHessianTraces(u, q, a, want ? &j : nullptr, nullptr);
