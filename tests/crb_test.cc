@@ -323,6 +323,20 @@ Geometry NearSingularGeometry(std::mt19937_64& rng, double altitude, double* sin
   return g;
 }
 
+// Runs check(model, geometry, sin_angle, trial) on n near-singular
+// geometries of the default scenario drawn from seed.
+template <typename Check>
+void ForNearSingularGeometries(uint64_t seed, int n, const Check& check) {
+  const Scenario s;
+  const CrbModel model(s);
+  std::mt19937_64 rng(seed);
+  for (int trial = 0; trial < n; ++trial) {
+    double sin_angle = 0.0;
+    const Geometry g = NearSingularGeometry(rng, s.altitude1_m, &sin_angle);
+    check(model, g, sin_angle, trial);
+  }
+}
+
 // Which Hessian path of CrbModel a test exercises.
 enum class HessianPath { kDefault, kTraces };
 
@@ -392,17 +406,13 @@ TEST(CrbHessian, MatchesCentralDifferencesOfTheGradientOn200Geometries) {
 // The A = 0 ratio form (and the trace formula) where the CRB is nearly
 // singular: the angle at the target down to 1e-3, a UAV nearly above it.
 TEST(CrbHessian, MatchesCentralDifferencesNearSingularGeometries) {
-  const Scenario s;
-  const CrbModel model(s);
-  std::mt19937_64 rng(525252);
-  for (int trial = 0; trial < 300; ++trial) {
-    double sin_angle = 0.0;
-    const Geometry g = NearSingularGeometry(rng, s.altitude1_m, &sin_angle);
+  ForNearSingularGeometries(525252, 300, [](const CrbModel& model, const Geometry& g,
+                                            double sin_angle, int trial) {
     ExpectHessianMatchesCentralDifferences(model, g, Mat2::Zero(), trial,
                                            HessianPath::kDefault, sin_angle);
     ExpectHessianMatchesCentralDifferences(model, g, Mat2::Zero(), trial,
                                            HessianPath::kTraces, sin_angle);
-  }
+  });
 }
 
 // The ratio form (PcrbHessian at A = 0) equals the trace formula to
@@ -415,33 +425,36 @@ TEST(CrbHessian, MatchesCentralDifferencesNearSingularGeometries) {
 //   |H_ratio - H_traces| <= 64 eps max|H| cond(P)^2
 // (observed: <= 9 eps max|H| cond^2 here). The value and gradient are
 // Crb()'s bit for bit; the trace formula's value agrees to 64 eps cond.
-TEST(CrbHessian, RatioFormEqualsTraceFormulaToRounding) {
-  const Scenario s;
-  const CrbModel model(s);
-  std::mt19937_64 rng(535353);
-  for (int trial = 0; trial < 4000; ++trial) {
-    double sin_angle = 0.0;
-    const Geometry g = trial % 2 == 0 ? RandomGeometry(rng, s.altitude1_m)
-                                      : NearSingularGeometry(rng, s.altitude1_m, &sin_angle);
-    Vec4 j, jt;
-    Mat4 h, ht;
-    const double f = model.PcrbHessian(g.u, g.q, Mat2::Zero(), &j, &h);
-    const double ft = model.PcrbHessianTraces(g.u, g.q, Mat2::Zero(), &jt, &ht);
-    Vec2 j1, j2;
-    ASSERT_EQ(f, model.Crb(g.u, g.q, &j1, &j2)) << "trial " << trial;
-    EXPECT_EQ(j.head<2>(), j1) << "trial " << trial;
-    EXPECT_EQ(j.tail<2>(), j2) << "trial " << trial;
-    EXPECT_EQ(h, h.transpose());
-    const Eigen::SelfAdjointEigenSolver<Mat2> es(model.Fim(g.u, g.q).Matrix());
-    const double cond = es.eigenvalues()[1] / es.eigenvalues()[0];
-    EXPECT_NEAR(f, ft, 64.0 * kEps * cond * f) << "trial " << trial;
-    const double tol = 64.0 * kEps * ht.cwiseAbs().maxCoeff() * cond * cond;
-    for (int i = 0; i < 4; ++i) {
-      for (int k = 0; k < 4; ++k) {
-        EXPECT_NEAR(h(i, k), ht(i, k), tol) << "trial " << trial << " H(" << i << ", " << k << ")";
-      }
+void ExpectRatioFormEqualsTraceFormula(const CrbModel& model, const Geometry& g, int trial) {
+  Vec4 j, jt;
+  Mat4 h, ht;
+  const double f = model.PcrbHessian(g.u, g.q, Mat2::Zero(), &j, &h);
+  const double ft = model.PcrbHessianTraces(g.u, g.q, Mat2::Zero(), &jt, &ht);
+  Vec2 j1, j2;
+  ASSERT_EQ(f, model.Crb(g.u, g.q, &j1, &j2)) << "trial " << trial;
+  EXPECT_EQ(j.head<2>(), j1) << "trial " << trial;
+  EXPECT_EQ(j.tail<2>(), j2) << "trial " << trial;
+  EXPECT_EQ(h, h.transpose());
+  const Eigen::SelfAdjointEigenSolver<Mat2> es(model.Fim(g.u, g.q).Matrix());
+  const double cond = es.eigenvalues()[1] / es.eigenvalues()[0];
+  EXPECT_NEAR(f, ft, 64.0 * kEps * cond * f) << "trial " << trial;
+  const double tol = 64.0 * kEps * ht.cwiseAbs().maxCoeff() * cond * cond;
+  for (int i = 0; i < 4; ++i) {
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_NEAR(h(i, k), ht(i, k), tol) << "trial " << trial << " H(" << i << ", " << k << ")";
     }
   }
+}
+
+TEST(CrbHessian, RatioFormEqualsTraceFormulaToRounding) {
+  ForRandomGeometries(535353, 2000, [](const CrbModel& model, const Geometry& g,
+                                       std::mt19937_64&, int trial) {
+    ExpectRatioFormEqualsTraceFormula(model, g, trial);
+  });
+  ForNearSingularGeometries(545454, 2000, [](const CrbModel& model, const Geometry& g, double,
+                                             int trial) {
+    ExpectRatioFormEqualsTraceFormula(model, g, trial);
+  });
 }
 
 // With one UAV held, PcrbHessian fills that UAV's rows and columns with 0
