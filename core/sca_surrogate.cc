@@ -11,10 +11,10 @@ namespace {
 // SelfAdjointEigenSolver, whose instantiation dominated this file's build
 // (268 s, 1.5 GB with the sanitizer flags); for n <= 4 it converges in a few
 // sweeps to rounding.
-// N is fixed (2 or 4) so every loop unrolls and the matrix stays in
-// registers (the rotation loops explicitly: GCC left them rolled, and
-// unrolled they cost 24 % fewer instructions per positive part in the SCA);
-// SymmetricEigen dispatches on n.
+// N is fixed (4: the 2 x 2 case has its closed form, PositivePart2) so every
+// loop unrolls and the matrix stays in registers (the rotation loops
+// explicitly: GCC left them rolled, and unrolled they cost 24 % fewer
+// instructions per positive part in the SCA).
 template <int N>
 void SymmetricEigenN(Mat4 a, Vec4* lambda, Mat4* v) {
   constexpr int n = N;
@@ -58,14 +58,6 @@ void SymmetricEigenN(Mat4 a, Vec4* lambda, Mat4* v) {
   }
   lambda->setZero();
   for (int p = 0; p < n; ++p) (*lambda)[p] = a(p, p);
-}
-
-void SymmetricEigen(const Mat4& a, int n, Vec4* lambda, Mat4* v) {
-  if (n == 2) {
-    SymmetricEigenN<2>(a, lambda, v);
-  } else {
-    SymmetricEigenN<4>(a, lambda, v);
-  }
 }
 
 // True when the leading n x n block of h is positive definite (a Cholesky
@@ -129,7 +121,7 @@ Mat4 PositivePart2(const Mat4& h) {
 Mat4 PositivePart(const Mat4& h, int n) {
   if (n == 2) return PositivePart2(h);
   Mat4 out = Mat4::Zero();
-  if (n <= 0 || n > 4) return out;
+  if (n != 4) return out;  // n = 2 or 4 only (sca_surrogate.h)
   auto copy_block = [&] {
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) out(i, j) = h(i, j);
@@ -139,7 +131,7 @@ Mat4 PositivePart(const Mat4& h, int n) {
   if (PositiveDefinite(h, n)) return copy_block();
   Vec4 lambda;
   Mat4 v;
-  SymmetricEigen(h, n, &lambda, &v);
+  SymmetricEigenN<4>(h, &lambda, &v);
   // Smallest eigenvalue by a plain loop: GCC 12 warns (-Warray-bounds, a false
   // positive) on Eigen's vectorized minCoeff over a dynamic head of a Vec4.
   double lambda_min = lambda[0];
