@@ -172,3 +172,5 @@ if(BISAC_SANITIZE)
 endif()
 # The per-slot log line's fast exact number format (issue 11).
 bisac_add_test(scientific_format_test)
+# The surrogate's curvature, [H]_+ (issue 11).
+bisac_add_test(sca_surrogate_test)
