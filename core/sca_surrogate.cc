@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <limits>
 
 namespace bisac {
 namespace {
@@ -116,6 +118,78 @@ Mat4 PositivePart2(const Mat4& h) {
   return out;
 }
 
+// Solves (h - s I) y = x for the 4 x 4 h by Gaussian elimination with
+// partial pivoting. False when the shifted matrix is singular to rounding.
+bool ShiftedSolve(const Mat4& h, double s, const Vec4& x, Vec4* y) {
+  double a[4][5];
+  for (int i = 0; i < 4; ++i) {
+    for (int k = 0; k < 4; ++k) a[i][k] = h(i, k) - (i == k ? s : 0.0);
+    a[i][4] = x[i];
+  }
+  for (int c = 0; c < 4; ++c) {
+    int piv = c;
+    for (int i = c + 1; i < 4; ++i) {
+      if (std::abs(a[i][c]) > std::abs(a[piv][c])) piv = i;
+    }
+    if (!(std::abs(a[piv][c]) > 0.0)) return false;
+    if (piv != c) {
+      for (int k = 0; k < 5; ++k) std::swap(a[piv][k], a[c][k]);
+    }
+    for (int i = c + 1; i < 4; ++i) {
+      const double m = a[i][c] / a[c][c];
+      for (int k = c; k < 5; ++k) a[i][k] -= m * a[c][k];
+    }
+  }
+  for (int i = 3; i >= 0; --i) {
+    double v = a[i][4];
+    for (int k = i + 1; k < 4; ++k) v -= a[i][k] * (*y)[k];
+    (*y)[i] = v / a[i][i];
+  }
+  return y->allFinite();
+}
+
+// [h]_+ = h - lambda v v^T when h (4 x 4, not positive definite) has exactly
+// one negative eigenvalue lambda, unit eigenvector v: the common indefinite
+// case of the CRB Hessian. (lambda, v) by inverse iteration from h's
+// Gershgorin lower bound (which lies below the smallest eigenvalue, so the
+// iteration is drawn to it), then Rayleigh-quotient iteration to a residual
+// |h v - lambda v| <= 16 eps max|h_ij|. Accepted only when lambda < 0 and
+// h + 2 |lambda| v v^T is positive definite (every other eigenvalue > 0); the
+// gap from lambda to them is then >= |lambda|, so [h]_+ is off by at most
+// ~2 |h v - lambda v|. False (the caller falls back to Jacobi) otherwise.
+bool PositivePartOneNegative(const Mat4& h, Mat4* out) {
+  double lower = std::numeric_limits<double>::infinity(), scale = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    double radius = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      if (k != i) radius += std::abs(h(i, k));
+      scale = std::max(scale, std::abs(h(i, k)));
+    }
+    lower = std::min(lower, h(i, i) - radius);
+  }
+  if (!(scale > 0.0) || !std::isfinite(scale)) return false;
+  const double shift = lower - 1e-3 * scale;  // strictly below the spectrum
+  Vec4 x = Vec4::Constant(0.5), y;
+  for (int it = 0; it < 3; ++it) {
+    if (!ShiftedSolve(h, shift, x, &y)) return false;
+    x = y / y.norm();
+  }
+  const double target = 16.0 * std::numeric_limits<double>::epsilon() * scale;
+  double lambda = x.dot(h * x);
+  for (int it = 0; it < 6; ++it) {
+    if ((h * x - lambda * x).norm() <= target) break;
+    if (!ShiftedSolve(h, lambda, x, &y)) break;  // lambda an eigenvalue to rounding
+    x = y / y.norm();
+    lambda = x.dot(h * x);
+  }
+  if (!((h * x - lambda * x).norm() <= target) || !(lambda < 0.0)) return false;
+  const Mat4 vv = x * x.transpose();
+  if (!PositiveDefinite(h - 2.0 * lambda * vv, 4)) return false;
+  *out = h - lambda * vv;
+  *out = (0.5 * (*out + out->transpose())).eval();
+  return true;
+}
+
 }  // namespace
 
 Mat4 PositivePart(const Mat4& h, int n) {
@@ -129,6 +203,7 @@ Mat4 PositivePart(const Mat4& h, int n) {
     return out;
   };
   if (PositiveDefinite(h, n)) return copy_block();
+  if (PositivePartOneNegative(h, &out)) return out;
   Vec4 lambda;
   Mat4 v;
   SymmetricEigenN<4>(h, &lambda, &v);

@@ -21,7 +21,8 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 // Gaussian one) and the spectrum drawn by kind: 0 all positive, 1 mixed
 // signs, 2 all non-positive (one exactly 0), 3 mixed with one eigenvalue
 // ~1e-9 of the largest, 4 a positive pair 1e-7 apart and the rest of either
-// sign; scaled by 10^[-6, 6]. expected = V diag(max(lambda, 0)) V^T.
+// sign, 5 exactly one negative, 6 the same with one positive ~1e-9 of the
+// largest; scaled by 10^[-6, 6]. expected = V diag(max(lambda, 0)) V^T.
 struct Case {
   Mat4 h = Mat4::Zero();
   Mat4 expected = Mat4::Zero();
@@ -43,7 +44,12 @@ Case RandomCase(std::mt19937_64& rng, int n, int kind) {
       case 1: lambda[i] = (i % 2 == 0 ? 1.0 : -1.0) * unit(rng); break;
       case 2: lambda[i] = i == 0 ? 0.0 : -unit(rng); break;
       case 3: lambda[i] = i == 0 ? 1e-9 * sign(rng) : (i % 2 == 0 ? 1.0 : -1.0) * unit(rng); break;
-      default: lambda[i] = i < 2 ? 0.5 + 1e-7 * i : sign(rng); break;
+      case 4: lambda[i] = i < 2 ? 0.5 + 1e-7 * i : sign(rng); break;
+      // Exactly one negative eigenvalue (the CRB Hessian's common indefinite
+      // case, PositivePartOneNegative), the last positive one ~1e-9 of the
+      // largest where the kind is 6.
+      case 5: lambda[i] = i == 0 ? -unit(rng) : unit(rng); break;
+      default: lambda[i] = i == 0 ? -unit(rng) : (i == 3 ? 1e-9 * unit(rng) : unit(rng)); break;
     }
   }
   const double scale = std::pow(10.0, 12.0 * std::uniform_real_distribution<double>()(rng) - 6.0);
@@ -71,7 +77,11 @@ Case RandomCase(std::mt19937_64& rng, int n, int kind) {
 //    neglected off-diagonal part (and by 1-Lipschitz the error of [h]_+) is
 //    <= 1e-8 max|lambda| sqrt(n) in the worst case; the quadratic
 //    convergence leaves ~rounding in practice, but 1e-8 is what is promised;
-//    the ~20 rotations add 64 eps.
+//    the ~20 rotations add 64 eps;
+//  * n = 4 with one negative eigenvalue: h - lambda v v^T with the Rayleigh
+//    quotient iteration's residual |h v - lambda v| <= 16 eps max|h_ij| and a
+//    gap >= |lambda| to the rest: <= 32 eps max|lambda| sqrt(n), inside the
+//    same bound.
 TEST(PositivePart, MatchesTheSpectralDefinitionForTwoByTwo) {
   std::mt19937_64 rng(2222);
   for (int trial = 0; trial < 5000; ++trial) {
@@ -91,11 +101,11 @@ TEST(PositivePart, MatchesTheSpectralDefinitionForTwoByTwo) {
 TEST(PositivePart, MatchesTheSpectralDefinitionForFourByFour) {
   std::mt19937_64 rng(4444);
   for (int trial = 0; trial < 5000; ++trial) {
-    const Case c = RandomCase(rng, 4, trial % 5);
+    const Case c = RandomCase(rng, 4, trial % 7);
     const Mat4 p = PositivePart(c.h, 4);
     const double tol = 2e-8 * c.norm + (32.0 + 64.0) * kEps * c.norm;
     EXPECT_LE((p - c.expected).cwiseAbs().maxCoeff(), tol)
-        << "trial " << trial << " kind " << trial % 5;
+        << "trial " << trial << " kind " << trial % 7;
   }
 }
 
