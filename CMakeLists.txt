@@ -39,6 +39,18 @@ if(BISAC_SANITIZE)
   target_compile_options(bisac_options INTERFACE ${BISAC_SANITIZE_FLAGS})
   target_link_options(bisac_options INTERFACE ${BISAC_SANITIZE_FLAGS})
 endif()
+# Build cost (issue 11, item 5; docs/performance.md, "Build cost of the test command"): test
+# drivers whose run time is in the code under test (the suites that run the bisac binary or the
+# campaign functions: tests/CMakeLists.txt, BISAC_O0_SUITES; the fuzz replays) compile at -O0,
+# 20-45 % less CPU than -O1; so does bisac_main.cc (the command line) in the sanitizer build.
+# The sanitizers check -O0 code at least as closely as -O1. The libraries under test keep
+# their level, and so do the suites whose reference loops run in the suite itself
+# (robust_snr_test's brute force under the sanitizers: 67 s at -O1, 245 s at -O0).
+option(BISAC_O0_DRIVERS "Compile the process-driving test suites and fuzz replays at -O0" ON)
+set(BISAC_DRIVER_COMPILE_OPTIONS "")
+if(BISAC_O0_DRIVERS)
+  set(BISAC_DRIVER_COMPILE_OPTIONS -O0)
+endif()
 if(BISAC_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "BISAC_BUILD_FUZZERS needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
@@ -70,6 +82,19 @@ endif()
 # tests, replay programs that run the corpus through the same entry functions.
 if(BISAC_BUILD_FUZZERS OR BISAC_BUILD_TESTS)
   add_subdirectory(fuzz)
+endif()
+
+# bisac_test_programs: everything ctest runs, that is every target but bench/'s (scripts/test.sh
+# builds it; the benchmark scripts build their own programs; issue 11, item 5).
+if(BISAC_BUILD_TESTS)
+  add_custom_target(bisac_test_programs)
+  get_property(bisac_subdirs DIRECTORY PROPERTY SUBDIRECTORIES)
+  foreach(dir IN LISTS bisac_subdirs)
+    if(NOT dir STREQUAL "${PROJECT_SOURCE_DIR}/bench")
+      get_property(bisac_dir_targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+      add_dependencies(bisac_test_programs ${bisac_dir_targets})
+    endif()
+  endforeach()
 endif()
 
 # `cmake --install`: headers, libraries, the binary, the CMake package (issue 14).

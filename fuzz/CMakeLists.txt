@@ -14,6 +14,7 @@ foreach(target IN LISTS BISAC_FUZZ_TARGETS)
   if(BISAC_BUILD_TESTS)
     add_executable(${target}_replay ${target}.cc replay_main.cc)
     target_link_libraries(${target}_replay PRIVATE bisac::montecarlo)
+    target_compile_options(${target}_replay PRIVATE ${BISAC_DRIVER_COMPILE_OPTIONS})
     add_test(NAME fuzz_replay.${target}
              COMMAND ${target}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
     set_tests_properties(fuzz_replay.${target} PROPERTIES LABELS "fuzz-replay;asan-ci")

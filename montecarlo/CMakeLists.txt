@@ -29,6 +29,22 @@ target_link_libraries(bisac_montecarlo
 # fmt, toml++, Eigen: 1-4 s of CPU each, per unit) are parsed once, into a precompiled header.
 target_precompile_headers(bisac_montecarlo PRIVATE
   <nlohmann/json.hpp> <fmt/format.h> <toml++/toml.h> <Eigen/Core>)
+# Build cost (issue 11, item 5): most units instantiate the same nlohmann-json, toml++ and fmt
+# templates, which the precompiled header cannot share; compiled as two unity units (CMake's
+# UNITY_BUILD, GROUP mode), each instantiates them once. A unit is in a group only if listed
+# here (a new file compiles on its own until added); two files with the same name in an
+# anonymous namespace (campaign.cc and scenario_file.cc: NodeText; statistics.cc and
+# scheme_statistics.cc: kNaN) must be in different groups. shard.cc and build_info.cc have
+# definitions of their own, so CMake compiles them apart. BISAC_UNITY_BUILD=OFF: one unit per file.
+option(BISAC_UNITY_BUILD "Compile montecarlo/ as two unity units (build cost, issue 11)" ON)
+if(BISAC_UNITY_BUILD)
+  set_target_properties(bisac_montecarlo PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(eval_command.cc checkpoint.cc campaign.cc pcrb.cc cluster_command.cc
+                              statistics.cc PROPERTIES UNITY_GROUP montecarlo_a)
+  set_source_files_properties(summary_writer.cc runner.cc episode_command.cc psi_calibration.cc
+                              scenario_file.cc scheme_statistics.cc atomic_file.cc text_file.cc
+                              progress.cc signals.cc mpi_runner.cc PROPERTIES UNITY_GROUP montecarlo_b)
+endif()
 
 # The git commit for meta.json, taken at configure time ("unknown" outside a
 # git checkout).
@@ -67,5 +83,8 @@ endif()
 # both into `bisac` and into tests/' bisac_example_planner (issue 11, item 5).
 add_library(bisac_main OBJECT bisac_main.cc)
 target_link_libraries(bisac_main PRIVATE bisac::montecarlo CLI11::CLI11)
+if(BISAC_SANITIZE)  # the sanitizer build's command line at -O0 (CMakeLists.txt, BISAC_O0_DRIVERS)
+  target_compile_options(bisac_main PRIVATE ${BISAC_DRIVER_COMPILE_OPTIONS})
+endif()
 add_executable(bisac $<TARGET_OBJECTS:bisac_main>)
 target_link_libraries(bisac PRIVATE bisac::montecarlo CLI11::CLI11)

@@ -4,7 +4,7 @@
 set -euo pipefail
 
 PACKAGES=(
-  cmake g++ make pkg-config git
+  cmake g++ make ninja-build pkg-config git  # ninja: the build scripts' generator (issue 11)
   libeigen3-dev            # Eigen 3.4: dense linear algebra
   libceres-dev             # Ceres Solver 2.1: SCA subproblems
   libgoogle-glog-dev libgflags-dev

@@ -3,7 +3,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-bash scripts/build.sh
+# Everything ctest runs, not bench/ (its scripts build it); Ninja for new build folders
+# (scripts/build.sh; issue 11, item 5: build cost).
+BISAC_BUILD_TARGET=bisac_test_programs bash scripts/build.sh
+if [ -z "${CMAKE_GENERATOR:-}" ] && command -v ninja >/dev/null 2>&1; then
+  export CMAKE_GENERATOR=Ninja
+fi
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 
 # Sanitizers (issue 6): AddressSanitizer + UndefinedBehaviorSanitizer (CMakePresets.json "asan",

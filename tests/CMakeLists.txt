@@ -14,19 +14,36 @@ function(bisac_test_settings target)
                                                BISAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
 endfunction()
+# - the suites that drive the bisac binary or the campaign functions, whose run time is in the
+#   code under test, compile at -O0 (BISAC_O0_DRIVERS, CMakeLists.txt), with a precompiled
+#   header of their own (GCC uses one only with the optimisation level it was made with).
+set(BISAC_O0_SUITES eval_command_test runner_test interrupt_test calibration_test campaign_test
+    shard_test mpi_test cli_bad_input_test faults_test cli_help_test example_planner_test
+    checkpoint_test resume_test scenario_test)
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/bisac_test_pch.cc
      CONTENT "// Host of the suites' precompiled headers (tests/CMakeLists.txt).\n")
 add_library(bisac_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/bisac_test_pch.cc)
 bisac_test_settings(bisac_test_pch)
-target_precompile_headers(bisac_test_pch PRIVATE
-  <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp>
+set(BISAC_TEST_PCH_HEADERS <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp>
   <algorithm> <chrono> <cmath> <filesystem> <limits> <random> <sstream> <string> <vector>)
+target_precompile_headers(bisac_test_pch PRIVATE ${BISAC_TEST_PCH_HEADERS})
+if(BISAC_DRIVER_COMPILE_OPTIONS)
+  add_library(bisac_test_pch_o0 OBJECT ${CMAKE_CURRENT_BINARY_DIR}/bisac_test_pch.cc)
+  bisac_test_settings(bisac_test_pch_o0)
+  target_compile_options(bisac_test_pch_o0 PRIVATE ${BISAC_DRIVER_COMPILE_OPTIONS})
+  target_precompile_headers(bisac_test_pch_o0 PRIVATE ${BISAC_TEST_PCH_HEADERS})
+endif()
 
 function(bisac_add_test name)
   add_executable(${name} ${name}.cc ${ARGN})
   bisac_test_settings(${name})
   target_link_libraries(${name} PRIVATE GTest::gtest_main)
-  target_precompile_headers(${name} REUSE_FROM bisac_test_pch)
+  if(BISAC_DRIVER_COMPILE_OPTIONS AND name IN_LIST BISAC_O0_SUITES)
+    target_compile_options(${name} PRIVATE ${BISAC_DRIVER_COMPILE_OPTIONS})
+    target_precompile_headers(${name} REUSE_FROM bisac_test_pch_o0)
+  else()
+    target_precompile_headers(${name} REUSE_FROM bisac_test_pch)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
