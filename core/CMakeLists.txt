@@ -18,6 +18,7 @@ add_library(bisac_core STATIC
   infeasible_policy.cc
   sca_slot.cc
   sca_starts.cc
+  sca_dense.cc
   sca_subproblem.cc
   sca_surrogate.cc
   # Planners (issue 13): the interface, the registry and one file per planner.

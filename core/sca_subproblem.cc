@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <utility>
 
 #include <ceres/tiny_solver.h>
+
+#include "core/sca_dense.h"
 
 namespace bisac {
 namespace {
@@ -89,32 +90,6 @@ class KktResidual {
   const double y_scale_;
 };
 
-// Solves a x = rhs for the n x n matrix a (n <= 9, row-major, rhs in column
-// n) by Gaussian elimination with partial pivoting, in place. False when a
-// is singular. Hand-written for the fixed tiny sizes: no LU/Cholesky
-// instantiation to build.
-bool SolveDense(double (*a)[kScaKktSize + 1], int n, double* x) {
-  for (int c = 0; c < n; ++c) {
-    int piv = c;
-    for (int i = c + 1; i < n; ++i) {
-      if (std::abs(a[i][c]) > std::abs(a[piv][c])) piv = i;
-    }
-    if (!(std::abs(a[piv][c]) > 0.0)) return false;
-    if (piv != c) std::swap(a[piv], a[c]);
-    for (int i = c + 1; i < n; ++i) {
-      const double m = a[i][c] / a[c][c];
-      if (m == 0.0) continue;
-      for (int k = c; k <= n; ++k) a[i][k] -= m * a[c][k];
-    }
-  }
-  for (int i = n - 1; i >= 0; --i) {
-    double v = a[i][n];
-    for (int k = i + 1; k < n; ++k) v -= a[i][k] * x[k];
-    x[i] = v / a[i][i];
-  }
-  return true;
-}
-
 // Solves J d = -r on the rows and columns of the live unknowns (the
 // padding rows are identity with zero residual: d = 0 there). A constraint
 // row without x entries (an inactive constraint: y_j = 0, s_j > 0, so
@@ -154,18 +129,10 @@ bool NewtonDirection(const KktMatrix& J, const KktVector& r, int nv, int nc, Kkt
 Vec4 UnconstrainedMinimizer(const ConvexSubproblem& p) {
   const int n = p.num_vars;
   double l[kScaMaxVars][kScaMaxVars] = {};
+  if (!CholeskyLower(p.b, n, l)) return Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
   double z[kScaMaxVars] = {};
-  for (int j = 0; j < n; ++j) {
-    double d = p.b(j, j);
-    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
-    if (!(d > 0.0)) return Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
-    l[j][j] = std::sqrt(d);
-    for (int i = j + 1; i < n; ++i) {
-      double v = p.b(i, j);
-      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
-      l[i][j] = v / l[j][j];
-    }
-    double v = -p.g[j];  // forward substitution L z = -g
+  for (int j = 0; j < n; ++j) {  // forward substitution L z = -g
+    double v = -p.g[j];
     for (int k = 0; k < j; ++k) v -= l[j][k] * z[k];
     z[j] = v / l[j][j];
   }

@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
 #include <limits>
+
+#include "core/sca_dense.h"
 
 namespace bisac {
 namespace {
@@ -63,21 +64,10 @@ void SymmetricEigenN(Mat4 a, Vec4* lambda, Mat4* v) {
 }
 
 // True when the leading n x n block of h is positive definite (a Cholesky
-// factorization succeeds): the common case near a minimum, ~n^3/6 flops.
+// factorization succeeds): the common case near a minimum.
 bool PositiveDefinite(const Mat4& h, int n) {
-  double l[4][4] = {};
-  for (int j = 0; j < n; ++j) {
-    double d = h(j, j);
-    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
-    if (!(d > 0.0)) return false;
-    l[j][j] = std::sqrt(d);
-    for (int i = j + 1; i < n; ++i) {
-      double v = h(i, j);
-      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
-      l[i][j] = v / l[j][j];
-    }
-  }
-  return true;
+  double l[kScaMaxVars][kScaMaxVars] = {};
+  return CholeskyLower(h, n, l);
 }
 
 // [h]_+ of a symmetric 2 x 2 block in closed form: eigenvalues
@@ -118,33 +108,17 @@ Mat4 PositivePart2(const Mat4& h) {
   return out;
 }
 
-// Solves (h - s I) y = x for the 4 x 4 h by Gaussian elimination with
-// partial pivoting. False when the shifted matrix is singular to rounding.
+// Solves (h - s I) y = x for the 4 x 4 h (SolveDense). False when the
+// shifted matrix is singular to rounding.
 bool ShiftedSolve(const Mat4& h, double s, const Vec4& x, Vec4* y) {
-  double a[4][5];
+  double a[4][kScaKktSize + 1];
   for (int i = 0; i < 4; ++i) {
     for (int k = 0; k < 4; ++k) a[i][k] = h(i, k) - (i == k ? s : 0.0);
     a[i][4] = x[i];
   }
-  for (int c = 0; c < 4; ++c) {
-    int piv = c;
-    for (int i = c + 1; i < 4; ++i) {
-      if (std::abs(a[i][c]) > std::abs(a[piv][c])) piv = i;
-    }
-    if (!(std::abs(a[piv][c]) > 0.0)) return false;
-    if (piv != c) {
-      for (int k = 0; k < 5; ++k) std::swap(a[piv][k], a[c][k]);
-    }
-    for (int i = c + 1; i < 4; ++i) {
-      const double m = a[i][c] / a[c][c];
-      for (int k = c; k < 5; ++k) a[i][k] -= m * a[c][k];
-    }
-  }
-  for (int i = 3; i >= 0; --i) {
-    double v = a[i][4];
-    for (int k = i + 1; k < 4; ++k) v -= a[i][k] * (*y)[k];
-    (*y)[i] = v / a[i][i];
-  }
+  double out[4];
+  if (!SolveDense(a, 4, out)) return false;
+  *y = Vec4(out[0], out[1], out[2], out[3]);
   return y->allFinite();
 }
 
@@ -176,17 +150,18 @@ bool PositivePartOneNegative(const Mat4& h, Mat4* out) {
   }
   const double target = 16.0 * std::numeric_limits<double>::epsilon() * scale;
   double lambda = x.dot(h * x);
-  for (int it = 0; it < 6; ++it) {
-    if ((h * x - lambda * x).norm() <= target) break;
+  double residual = (h * x - lambda * x).norm();
+  for (int it = 0; it < 6 && !(residual <= target); ++it) {
     if (!ShiftedSolve(h, lambda, x, &y)) break;  // lambda an eigenvalue to rounding
     x = y / y.norm();
     lambda = x.dot(h * x);
+    residual = (h * x - lambda * x).norm();
   }
-  if (!((h * x - lambda * x).norm() <= target) || !(lambda < 0.0)) return false;
+  if (!(residual <= target) || !(lambda < 0.0)) return false;
+  // x x^T is exactly symmetric, so out is whenever h is.
   const Mat4 vv = x * x.transpose();
   if (!PositiveDefinite(h - 2.0 * lambda * vv, 4)) return false;
   *out = h - lambda * vv;
-  *out = (0.5 * (*out + out->transpose())).eval();
   return true;
 }
 
