@@ -108,19 +108,48 @@ Mat4 PositivePart2(const Mat4& h) {
   return out;
 }
 
-// Solves (h - s I) y = x for the 4 x 4 h (SolveDense). False when the
-// shifted matrix is singular to rounding.
-bool ShiftedSolve(const Mat4& h, double s, const Vec4& x, Vec4* y) {
-  double a[4][kScaKktSize + 1];
-  for (int i = 0; i < 4; ++i) {
-    for (int k = 0; k < 4; ++k) a[i][k] = h(i, k) - (i == k ? s : 0.0);
-    a[i][4] = x[i];
+// h - s I = L D L^T (L unit lower triangular, D diagonal) for the symmetric
+// 4 x 4 h, without pivoting: ~40 flops, then ~30 per solve. Stable where
+// h - s I is positive definite (the shift below the spectrum) and where it
+// is nearly so (a Rayleigh-quotient shift next to the smallest eigenvalue:
+// one pivot ~0, which is what inverse iteration wants); elsewhere a bad
+// factor can only spoil (lambda, v), and the caller's residual and
+// definiteness checks catch that. False on a zero or non-finite pivot.
+class ShiftedLdlt {
+ public:
+  bool Factor(const Mat4& h, double s) {
+    for (int j = 0; j < 4; ++j) {
+      double dj = h(j, j) - s;
+      for (int k = 0; k < j; ++k) dj -= l_[j][k] * l_[j][k] * d_[k];
+      if (!(std::abs(dj) > 0.0) || !std::isfinite(dj)) return false;
+      d_[j] = dj;
+      for (int i = j + 1; i < 4; ++i) {
+        double v = h(i, j);
+        for (int k = 0; k < j; ++k) v -= l_[i][k] * l_[j][k] * d_[k];
+        l_[i][j] = v / dj;
+      }
+    }
+    return true;
   }
-  double out[4];
-  if (!SolveDense(a, 4, out)) return false;
-  *y = Vec4(out[0], out[1], out[2], out[3]);
-  return y->allFinite();
-}
+  // y = (h - s I)^-1 x.
+  Vec4 Solve(const Vec4& x) const {
+    double z[4];
+    for (int i = 0; i < 4; ++i) {
+      double v = x[i];
+      for (int k = 0; k < i; ++k) v -= l_[i][k] * z[k];
+      z[i] = v;
+    }
+    for (int i = 0; i < 4; ++i) z[i] /= d_[i];
+    for (int i = 3; i >= 0; --i) {
+      for (int k = i + 1; k < 4; ++k) z[i] -= l_[k][i] * z[k];
+    }
+    return Vec4(z[0], z[1], z[2], z[3]);
+  }
+
+ private:
+  double l_[4][4] = {};
+  double d_[4] = {};
+};
 
 // [h]_+ = h - lambda v v^T when h (4 x 4, not positive definite) has exactly
 // one negative eigenvalue lambda, unit eigenvector v: the common indefinite
@@ -144,15 +173,20 @@ bool PositivePartOneNegative(const Mat4& h, Mat4* out) {
   if (!(scale > 0.0) || !std::isfinite(scale)) return false;
   const double shift = lower - 1e-3 * scale;  // strictly below the spectrum
   Vec4 x = Vec4::Constant(0.5), y;
-  for (int it = 0; it < 3; ++it) {
-    if (!ShiftedSolve(h, shift, x, &y)) return false;
+  ShiftedLdlt ldlt;
+  if (!ldlt.Factor(h, shift)) return false;
+  for (int it = 0; it < 3; ++it) {  // one factorization for every step
+    y = ldlt.Solve(x);
+    if (!y.allFinite()) return false;
     x = y / y.norm();
   }
   const double target = 16.0 * std::numeric_limits<double>::epsilon() * scale;
   double lambda = x.dot(h * x);
   double residual = (h * x - lambda * x).norm();
   for (int it = 0; it < 6 && !(residual <= target); ++it) {
-    if (!ShiftedSolve(h, lambda, x, &y)) break;  // lambda an eigenvalue to rounding
+    if (!ldlt.Factor(h, lambda)) break;  // lambda an eigenvalue to rounding
+    y = ldlt.Solve(x);
+    if (!y.allFinite()) break;
     x = y / y.norm();
     lambda = x.dot(h * x);
     residual = (h * x - lambda * x).norm();
