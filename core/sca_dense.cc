@@ -27,19 +27,41 @@ bool SolveDense(double (*a)[kScaKktSize + 1], int n, double* x) {
   return true;
 }
 
-bool CholeskyLower(const Mat4& a, int n, double (*l)[kScaMaxVars]) {
-  for (int j = 0; j < n; ++j) {
+namespace {
+
+// The factorization of CholeskyLower for a fixed N: every loop unrolls and
+// the factor stays in registers (the runtime-n loops cost ~2x the
+// instructions). The same operations in the same order for every N.
+template <int N>
+bool CholeskyLowerN(const Mat4& a, double (*l)[kScaMaxVars]) {
+#pragma GCC unroll 4
+  for (int j = 0; j < N; ++j) {
     double d = a(j, j);
+#pragma GCC unroll 4
     for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
     if (!(d > 0.0)) return false;
     l[j][j] = std::sqrt(d);
-    for (int i = j + 1; i < n; ++i) {
+#pragma GCC unroll 4
+    for (int i = j + 1; i < N; ++i) {
       double v = a(i, j);
+#pragma GCC unroll 4
       for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
       l[i][j] = v / l[j][j];
     }
   }
   return true;
+}
+
+}  // namespace
+
+bool CholeskyLower(const Mat4& a, int n, double (*l)[kScaMaxVars]) {
+  switch (n) {
+    case 1: return CholeskyLowerN<1>(a, l);
+    case 2: return CholeskyLowerN<2>(a, l);
+    case 3: return CholeskyLowerN<3>(a, l);
+    case 4: return CholeskyLowerN<4>(a, l);
+    default: return n == 0;
+  }
 }
 
 }  // namespace bisac

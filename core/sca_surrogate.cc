@@ -118,13 +118,17 @@ Mat4 PositivePart2(const Mat4& h) {
 class ShiftedLdlt {
  public:
   bool Factor(const Mat4& h, double s) {
+#pragma GCC unroll 4
     for (int j = 0; j < 4; ++j) {
       double dj = h(j, j) - s;
+#pragma GCC unroll 4
       for (int k = 0; k < j; ++k) dj -= l_[j][k] * l_[j][k] * d_[k];
       if (!(std::abs(dj) > 0.0) || !std::isfinite(dj)) return false;
       d_[j] = dj;
+#pragma GCC unroll 4
       for (int i = j + 1; i < 4; ++i) {
         double v = h(i, j);
+#pragma GCC unroll 4
         for (int k = 0; k < j; ++k) v -= l_[i][k] * l_[j][k] * d_[k];
         l_[i][j] = v / dj;
       }
@@ -134,21 +138,26 @@ class ShiftedLdlt {
   // y = (h - s I)^-1 x.
   Vec4 Solve(const Vec4& x) const {
     double z[4];
+#pragma GCC unroll 4
     for (int i = 0; i < 4; ++i) {
       double v = x[i];
+#pragma GCC unroll 4
       for (int k = 0; k < i; ++k) v -= l_[i][k] * z[k];
       z[i] = v;
     }
+#pragma GCC unroll 4
     for (int i = 0; i < 4; ++i) z[i] /= d_[i];
+#pragma GCC unroll 4
     for (int i = 3; i >= 0; --i) {
+#pragma GCC unroll 4
       for (int k = i + 1; k < 4; ++k) z[i] -= l_[k][i] * z[k];
     }
     return Vec4(z[0], z[1], z[2], z[3]);
   }
 
  private:
-  double l_[4][4] = {};
-  double d_[4] = {};
+  double l_[4][4];  // strictly lower part used
+  double d_[4];
 };
 
 // [h]_+ = h - lambda v v^T when h (4 x 4, not positive definite) has exactly
