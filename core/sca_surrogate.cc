@@ -160,15 +160,77 @@ class ShiftedLdlt {
   double d_[4];
 };
 
+// The smallest eigenvalue of the symmetric 4 x 4 a (entries O(1)), by
+// Laguerre's method on its characteristic polynomial
+//   p(x) = det(x I - a) = x^4 - c1 x^3 + c2 x^2 - c3 x + c4
+// (c_k: the sums of the principal k x k minors) from `start`, a lower bound
+// of the spectrum (Gershgorin). All roots of p are real, so from below the
+// smallest one Laguerre's iteration rises monotonically to it, cubically
+// near it (Wilkinson, The Algebraic Eigenvalue Problem, 7.10): 3-5 steps.
+// Only a first estimate: the caller refines the eigenpair and checks it.
+double SmallestEigenvalueLaguerre(const Mat4& a, double start) {
+  // 2 x 2 minors (rows r0, r1; columns k0, k1).
+  auto minor = [&a](int r0, int r1, int k0, int k1) {
+    return a(r0, k0) * a(r1, k1) - a(r0, k1) * a(r1, k0);
+  };
+  const double c1 = a(0, 0) + a(1, 1) + a(2, 2) + a(3, 3);
+  const double c2 = minor(0, 1, 0, 1) + minor(0, 2, 0, 2) + minor(0, 3, 0, 3) +
+                    minor(1, 2, 1, 2) + minor(1, 3, 1, 3) + minor(2, 3, 2, 3);
+  auto minor3 = [&](int i, int j, int k) {  // principal minor on {i, j, k}
+    return a(i, i) * minor(j, k, j, k) - a(i, j) * minor(j, k, i, k) +
+           a(i, k) * minor(j, k, i, j);
+  };
+  const double c3 = minor3(0, 1, 2) + minor3(0, 1, 3) + minor3(0, 2, 3) + minor3(1, 2, 3);
+  // det a by the Laplace expansion along rows (0, 1).
+  const double c4 = minor(0, 1, 0, 1) * minor(2, 3, 2, 3) - minor(0, 1, 0, 2) * minor(2, 3, 1, 3) +
+                    minor(0, 1, 0, 3) * minor(2, 3, 1, 2) + minor(0, 1, 1, 2) * minor(2, 3, 0, 3) -
+                    minor(0, 1, 1, 3) * minor(2, 3, 0, 2) + minor(0, 1, 2, 3) * minor(2, 3, 0, 1);
+  double x = start;
+  for (int it = 0; it < 12; ++it) {
+    const double p = (((x - c1) * x + c2) * x - c3) * x + c4;
+    if (!(p > 0.0)) break;  // at the root to rounding (or past it)
+    const double dp = ((4.0 * x - 3.0 * c1) * x + 2.0 * c2) * x - c3;
+    const double ddp = (12.0 * x - 6.0 * c1) * x + 2.0 * c2;
+    // G = p'/p < 0 below the roots; x += n / (|G| + sqrt((n-1)(n H - G^2))).
+    const double g = dp / p, hh = g * g - ddp / p;
+    const double denom = g - std::sqrt(std::max(3.0 * (4.0 * hh - g * g), 0.0));
+    if (!(denom < 0.0)) break;
+    const double step = -4.0 / denom;
+    x += step;
+    if (!(step > 1e-15 * (std::abs(x) + 1.0))) break;
+  }
+  return x;
+}
+
+// Rayleigh-quotient iteration on the symmetric 4 x 4 h from the unit vector
+// *x, at most 6 steps, until |h x - lambda x| <= target; false when that is
+// not reached.
+bool RayleighQuotientIteration(const Mat4& h, double target, Vec4* x, double* lambda) {
+  ShiftedLdlt ldlt;
+  *lambda = x->dot(h * *x);
+  double residual = (h * *x - *lambda * *x).norm();
+  for (int it = 0; it < 6 && !(residual <= target); ++it) {
+    if (!ldlt.Factor(h, *lambda)) break;  // lambda an eigenvalue to rounding
+    const Vec4 y = ldlt.Solve(*x);
+    if (!y.allFinite()) break;
+    *x = y / y.norm();
+    *lambda = x->dot(h * *x);
+    residual = (h * *x - *lambda * *x).norm();
+  }
+  return residual <= target;
+}
+
 // [h]_+ = h - lambda v v^T when h (4 x 4, not positive definite) has exactly
 // one negative eigenvalue lambda, unit eigenvector v: the common indefinite
-// case of the CRB Hessian. (lambda, v) by inverse iteration from h's
-// Gershgorin lower bound (which lies below the smallest eigenvalue, so the
-// iteration is drawn to it), then Rayleigh-quotient iteration to a residual
-// |h v - lambda v| <= 16 eps max|h_ij|. Accepted only when lambda < 0 and
-// h + 2 |lambda| v v^T is positive definite (every other eigenvalue > 0); the
-// gap from lambda to them is then >= |lambda|, so [h]_+ is off by at most
-// ~2 |h v - lambda v|. False (the caller falls back to Jacobi) otherwise.
+// case of the CRB Hessian. lambda is first estimated by Laguerre's method on
+// the characteristic polynomial of h / max|h_ij| from the Gershgorin lower
+// bound, v by two steps of inverse iteration at that estimate (one LDL^T);
+// then Rayleigh-quotient iteration to a residual |h v - lambda v| <= 16 eps
+// max|h_ij| (usually met already). Accepted only when lambda < 0 and
+// h + 2 |lambda| v v^T is positive definite (every other eigenvalue > 0);
+// the gap from lambda to them is then >= |lambda|, so [h]_+ is off by at
+// most ~2 |h v - lambda v|, however the estimate was found. False (the
+// caller falls back to Jacobi) otherwise.
 bool PositivePartOneNegative(const Mat4& h, Mat4* out) {
   double lower = std::numeric_limits<double>::infinity(), scale = 0.0;
   for (int i = 0; i < 4; ++i) {
@@ -180,27 +242,19 @@ bool PositivePartOneNegative(const Mat4& h, Mat4* out) {
     lower = std::min(lower, h(i, i) - radius);
   }
   if (!(scale > 0.0) || !std::isfinite(scale)) return false;
-  const double shift = lower - 1e-3 * scale;  // strictly below the spectrum
-  Vec4 x = Vec4::Constant(0.5), y;
+  const double estimate =
+      scale * SmallestEigenvalueLaguerre(h / scale, lower / scale - 1e-3);
   ShiftedLdlt ldlt;
-  if (!ldlt.Factor(h, shift)) return false;
-  for (int it = 0; it < 3; ++it) {  // one factorization for every step
-    y = ldlt.Solve(x);
-    if (!y.allFinite()) return false;
+  if (!ldlt.Factor(h, estimate) && !ldlt.Factor(h, estimate - 1e-12 * scale)) return false;
+  Vec4 x = Vec4::Constant(0.5);
+  for (int it = 0; it < 2; ++it) {  // one factorization for both steps
+    const Vec4 y = ldlt.Solve(x);
+    if (!y.allFinite() || !(y.squaredNorm() > 0.0)) return false;
     x = y / y.norm();
   }
   const double target = 16.0 * std::numeric_limits<double>::epsilon() * scale;
-  double lambda = x.dot(h * x);
-  double residual = (h * x - lambda * x).norm();
-  for (int it = 0; it < 6 && !(residual <= target); ++it) {
-    if (!ldlt.Factor(h, lambda)) break;  // lambda an eigenvalue to rounding
-    y = ldlt.Solve(x);
-    if (!y.allFinite()) break;
-    x = y / y.norm();
-    lambda = x.dot(h * x);
-    residual = (h * x - lambda * x).norm();
-  }
-  if (!(residual <= target) || !(lambda < 0.0)) return false;
+  double lambda = 0.0;
+  if (!RayleighQuotientIteration(h, target, &x, &lambda) || !(lambda < 0.0)) return false;
   // x x^T is exactly symmetric, so out is whenever h is.
   const Mat4 vv = x * x.transpose();
   if (!PositiveDefinite(h - 2.0 * lambda * vv, 4)) return false;
