@@ -201,6 +201,98 @@ bool SingleDiscSolution(const ConvexSubproblem& p, int j, KktVector* v) {
   return v->allFinite();
 }
 
+// s_j(x) of ConvexSubproblem::Slack, the value only.
+double SlackValue(const ConvexSubproblem& p, int j, const Vec4& x) {
+  if (j < p.num_discs) {
+    const ScaledDisc& d = p.discs[j];
+    const Vec2 e = x.segment<2>(2 * d.block) - d.center;
+    return (d.radius * d.radius - e.squaredNorm()) / (2.0 * d.radius);
+  }
+  const ScaledHalfplane& h = p.halfplanes[j - p.num_discs];
+  return h.a.dot(x) - h.b;
+}
+
+// The subproblem's solution when two discs j0, j1 on different blocks (nv = 4;
+// e.g. both mobility discs: both UAVs at full step) are its binding
+// constraints, the half-planes slack. Stationarity with mu_b = y_b / rho_b,
+//   (B + M) x = B x^k - g + M c,   M = diag(mu_0 I_2, mu_1 I_2),
+// c = (c_0, c_1) the discs' centers, leaves two unknowns fixed by the
+// secular equations phi_b(mu) = 1 / rho_b - 1 / |x_b(mu) - c_b| = 0 (the
+// form that is nearly linear in mu, as in SingleDiscSolution): Newton in mu
+// from mu_start, with d x / d mu_a = -(B + M)^-1 E_a (x - c) (E_a: block a)
+// and one Cholesky factorization of B + M per step, until both circles are
+// met to 1e-14 relative (3-5 steps). False when it does not converge to
+// mu >= 0; the caller checks the result against every constraint by the KKT
+// residual.
+bool DiscPairSolution(const ConvexSubproblem& p, int j0, int j1, const Vec2& mu_start,
+                      KktVector* v) {
+  if (p.num_vars != 4) return false;
+  const int j[2] = {j0, j1};
+  const ScaledDisc* disc[2] = {&p.discs[j0], &p.discs[j1]};
+  if (disc[0]->block == disc[1]->block) return false;
+  Vec4 center = Vec4::Zero();
+  for (int b = 0; b < 2; ++b) center.segment<2>(2 * disc[b]->block) = disc[b]->center;
+  const Vec4 rhs0 = p.b * p.x_k - p.g;
+  Vec2 mu = mu_start;
+  Vec4 x = Vec4::Zero();
+  bool converged = false;
+  for (int it = 0; it < 30 && !converged; ++it) {
+    Mat4 k = p.b;
+    Vec4 m_diag = Vec4::Zero();
+    for (int b = 0; b < 2; ++b) m_diag.segment<2>(2 * disc[b]->block).setConstant(mu[b]);
+    k.diagonal() += m_diag;
+    double l[kScaMaxVars][kScaMaxVars];
+    if (!CholeskyLower(k, 4, l)) return false;
+    auto solve = [&l](const Vec4& r) {  // (B + M)^-1 r by the two triangular solves
+      double z[4];
+      for (int i = 0; i < 4; ++i) {
+        double t = r[i];
+        for (int q = 0; q < i; ++q) t -= l[i][q] * z[q];
+        z[i] = t / l[i][i];
+      }
+      for (int i = 3; i >= 0; --i) {
+        double t = z[i];
+        for (int q = i + 1; q < 4; ++q) t -= l[q][i] * z[q];
+        z[i] = t / l[i][i];
+      }
+      return Vec4(z[0], z[1], z[2], z[3]);
+    };
+    x = solve(rhs0 + m_diag.cwiseProduct(center));
+    Vec2 phi;
+    Mat2 jac;
+    Vec4 e[2];  // E_b (x - c)
+    double zn[2];
+    for (int b = 0; b < 2; ++b) {
+      const int o = 2 * disc[b]->block;
+      e[b] = Vec4::Zero();
+      e[b].segment<2>(o) = x.segment<2>(o) - disc[b]->center;
+      zn[b] = e[b].norm();
+      if (!(zn[b] > 0.0)) return false;
+      phi[b] = 1.0 / disc[b]->radius - 1.0 / zn[b];
+    }
+    // |phi_b| rho_b = | |x_b - c_b| - rho_b | / |x_b - c_b|: met to rounding.
+    converged = std::abs(phi[0]) * disc[0]->radius <= 1e-14 &&
+                std::abs(phi[1]) * disc[1]->radius <= 1e-14;
+    if (converged) break;
+    for (int a = 0; a < 2; ++a) {
+      const Vec4 u = solve(e[a]);  // -d x / d mu_a
+      for (int b = 0; b < 2; ++b) jac(b, a) = -e[b].dot(u) / (zn[b] * zn[b] * zn[b]);
+    }
+    const double det = jac.determinant();
+    if (!(std::abs(det) > 0.0)) return false;
+    const Vec2 step = -Vec2(jac(1, 1) * phi[0] - jac(0, 1) * phi[1],
+                            jac(0, 0) * phi[1] - jac(1, 0) * phi[0]) / det;
+    if (!step.allFinite()) return false;
+    mu += step;
+  }
+  if (!converged) return false;
+  if (!(mu[0] >= 0.0) || !(mu[1] >= 0.0)) return false;
+  v->setZero();
+  v->head<kScaMaxVars>() = x;
+  for (int b = 0; b < 2; ++b) (*v)[kScaMaxVars + j[b]] = mu[b] * disc[b]->radius;
+  return v->allFinite();
+}
+
 // A start for the KKT solve when the unconstrained minimizer x_u violates
 // some constraints (a guess of the binding set): x_u moved onto the violated
 // ones by cyclic projections (discs radially, half-planes orthogonally), and
@@ -402,10 +494,24 @@ class KktCandidates {
   }
   void Attempt(const KktVector& v) { Attempt(v, solver_); }
   // Starts 1-3 of docs/optimizer.md: the unconstrained minimizer, the
-  // single-disc closed form, the projected start. True when one solved it.
+  // single-disc closed form (then the pair of discs on both blocks), the
+  // projected start. True when one solved it.
   bool Structured();
 
  private:
+  // The disc j on the other block than disc `disc` that x violates, -1 if
+  // none (or more than one).
+  int ViolatedDiscOnOtherBlock(const Vec4& x, int disc) const {
+    int found = -1;
+    for (int j = 0; j < p_.num_discs; ++j) {
+      if (p_.discs[j].block == p_.discs[disc].block) continue;
+      if (!(SlackValue(p_, j, x) < 0.0)) continue;
+      if (found >= 0) return -1;
+      found = j;
+    }
+    return found;
+  }
+
   const ConvexSubproblem& p_;
   const KktResidual residual_;
   const SubproblemSolver solver_;
@@ -419,15 +525,11 @@ bool KktCandidates::Structured() {
   KktVector vu = KktVector::Zero();
   vu.head<kScaMaxVars>() = UnconstrainedMinimizer(p_);
   if (!vu.allFinite()) return false;
-  int violated = 0, disc = -1;
+  int violated = 0, first = -1, second = -1;
   for (int j = 0; j < nc; ++j) {
-    Vec4 grad;
-    double curvature;
-    int block;
-    if (p_.Slack(j, vu.head<kScaMaxVars>(), &grad, &curvature, &block) < 0.0) {
-      ++violated;
-      disc = j;
-    }
+    if (!(SlackValue(p_, j, vu.head<kScaMaxVars>()) < 0.0)) continue;
+    ++violated;
+    (first < 0 ? first : second) = j;
   }
   if (violated == 0) {
     ++*solves_;
@@ -435,11 +537,27 @@ bool KktCandidates::Structured() {
     if (!best_.ok) Attempt(vu);
     return best_.ok;
   }
+  // A pair of discs on the two blocks (both UAVs at full step): solved
+  // directly when both are violated at x_u, or after the single disc's
+  // solution when that violates the other one (from its multiplier).
+  auto try_pair = [this](int j0, int j1, const Vec2& mu) {
+    KktVector vp;
+    if (j1 < 0 || j1 >= p_.num_discs || !DiscPairSolution(p_, j0, j1, mu, &vp)) return false;
+    ++*solves_;
+    Score(vp);
+    return best_.ok;
+  };
   KktVector vd;
-  if (violated == 1 && disc < p_.num_discs && SingleDiscSolution(p_, disc, &vd)) {
+  if (violated == 1 && first < p_.num_discs && SingleDiscSolution(p_, first, &vd)) {
     ++*solves_;
     Score(vd);
     if (best_.ok) return true;
+    const Vec2 mu(vd[kScaMaxVars + first] / p_.discs[first].radius, 0.0);
+    if (try_pair(first, ViolatedDiscOnOtherBlock(vd.head<kScaMaxVars>(), first), mu)) {
+      return true;
+    }
+  } else if (violated == 2 && second < p_.num_discs && try_pair(first, second, Vec2::Zero())) {
+    return true;
   }
   Attempt(ProjectedStart(p_, vu.head<kScaMaxVars>()));
   return best_.ok;
