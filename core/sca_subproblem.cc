@@ -186,10 +186,12 @@ bool SingleDiscSolution(const ConvexSubproblem& p, int j, KktVector* v) {
     const Vec2 u = Vec2(c * z[0] - o * z[1], a * z[1] - o * z[0]) / det;  // (S + mu I)^-1 z
     const double zn = z.norm();
     if (it == 0 && !(zn > rho)) return false;  // the disc does not bind
+    // The circle met to rounding: z and mu agree, stop (a test on the step
+    // alone can miss it, the last steps oscillating at rounding level).
+    if (std::abs(zn - rho) <= 1e-14 * zn) break;
     const double step = (zn - rho) / rho * zn * zn / z.dot(u);  // -phi / phi'
     if (!std::isfinite(step)) return false;
     mu += step;
-    if (std::abs(step) <= 1e-15 * mu) break;
   }
   if (!(mu >= 0.0)) return false;
   const Vec2 d_b = z - w;
