@@ -194,7 +194,10 @@ void ScaSlot::AddSeparation(const UavPair& q_k, ConvexSubproblem* sp) const {
   if (!plan_.enforce_separation || (block_[0] < 0 && block_[1] < 0)) return;
   const Vec2 dk = q_k.q1 - q_k.q2;
   const double dn = dk.norm();
-  const Vec2 n = UnitOr(dk, UnitOr(p_[0] - p_[1], Vec2(1.0, 0.0)));
+  // UnitOr(dk, ...) with dk's norm at hand; the fallback only when needed.
+  const Vec2 n = dn > 0.0 && std::isfinite(dn)
+                     ? Vec2(dk / dn)
+                     : UnitOr(dk, UnitOr(p_[0] - p_[1], Vec2(1.0, 0.0)));
   const double beta =
       dn > 1e-9 * std::max(dmin_, 1.0) ? (dn * dn + dmin_ * dmin_) / (2.0 * dn) : dmin_;
   ScaledHalfplane h;

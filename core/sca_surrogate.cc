@@ -295,11 +295,18 @@ Mat4 PositivePart(const Mat4& h, int n) {
 }
 
 void SetSurrogate(const Vec4& g, const Mat4& hess_plus, double tau, ConvexSubproblem* sp) {
+  // Fixed-size operations only (the dynamic n x n blocks cost ~5x).
   const int n = sp->num_vars;
   sp->g = g;
-  sp->b.setZero();
-  sp->b.topLeftCorner(n, n) = hess_plus.topLeftCorner(n, n);
-  sp->b.topLeftCorner(n, n).diagonal().array() += tau;
+  sp->b = hess_plus;
+  if (n < kScaMaxVars) {
+    for (int i = 0; i < kScaMaxVars; ++i) {
+      for (int k = 0; k < kScaMaxVars; ++k) {
+        if (i >= n || k >= n) sp->b(i, k) = 0.0;
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) sp->b(i, i) += tau;
 }
 
 }  // namespace bisac
