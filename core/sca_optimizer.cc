@@ -172,13 +172,14 @@ SubproblemSolution ScaRun::SolveLetter(ConvexSubproblem sp, const Iterate& it,
 // proximal step's derivatives at q^{k+1} are left to the caller (Complete),
 // which needs them only when the run goes on.
 bool ScaRun::Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next) const {
-  const ConvexSubproblem base = slot_.Linearize(it.q);
+  // The constraints at q^k; each attempt below rewrites the objective terms
+  // (SetSurrogate sets g and B whole), so one copy serves them all.
+  ConvexSubproblem sp = slot_.Linearize(it.q);
   const Vec4 g = it.J_f_x / it.f;
   const Mat4 hess_plus =
       hessian_ ? PositivePart(it.H_f_x / it.f, slot_.num_vars()) : Mat4::Zero();
   int failures = 0;
   for (int attempt = 0; attempt < (letter_ ? 1 : 60); ++attempt) {
-    ConvexSubproblem sp = base;
     warm->head<kScaMaxVars>() = it.x;
     SubproblemSolution sol;
     if (letter_) {
