@@ -126,24 +126,35 @@ bool NewtonDirection(const KktMatrix& J, const KktVector& r, int nv, int nc, Kkt
 // The unconstrained minimizer x^k - B^-1 g of the subproblem's model, by a
 // Cholesky factorization of the leading n x n block of B (symmetric positive
 // definite: [H]_+ + tau I with tau > 0, sca_surrogate.h); NaN when B is not.
-Vec4 UnconstrainedMinimizer(const ConvexSubproblem& p) {
-  const int n = p.num_vars;
-  double l[kScaMaxVars][kScaMaxVars] = {};
-  if (!CholeskyLower(p.b, n, l)) return Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
-  double z[kScaMaxVars] = {};
-  for (int j = 0; j < n; ++j) {  // forward substitution L z = -g
+template <int N>
+Vec4 UnconstrainedMinimizerN(const ConvexSubproblem& p) {
+  double l[kScaMaxVars][kScaMaxVars];
+  if (!CholeskyLower(p.b, N, l)) return Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
+  double z[kScaMaxVars];
+#pragma GCC unroll 4
+  for (int j = 0; j < N; ++j) {  // forward substitution L z = -g
     double v = -p.g[j];
+#pragma GCC unroll 4
     for (int k = 0; k < j; ++k) v -= l[j][k] * z[k];
     z[j] = v / l[j][j];
   }
   Vec4 x = p.x_k;
-  for (int i = n - 1; i >= 0; --i) {  // back substitution L^T d = z
+#pragma GCC unroll 4
+  for (int i = N - 1; i >= 0; --i) {  // back substitution L^T d = z
     double v = z[i];
-    for (int k = i + 1; k < n; ++k) v -= l[k][i] * z[k];
+#pragma GCC unroll 4
+    for (int k = i + 1; k < N; ++k) v -= l[k][i] * z[k];
     z[i] = v / l[i][i];
     x[i] += z[i];
   }
   return x;
+}
+
+// At the fixed sizes 2 and 4 (every loop unrolled).
+Vec4 UnconstrainedMinimizer(const ConvexSubproblem& p) {
+  if (p.num_vars == 2) return UnconstrainedMinimizerN<2>(p);
+  if (p.num_vars == 4) return UnconstrainedMinimizerN<4>(p);
+  return Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
 }
 
 // The subproblem's solution when disc j is its only binding constraint, in
@@ -469,15 +480,10 @@ class KktCandidates {
   // (s_j > 0): the residual's constraint rows are phi(0, s_j) = 0 exactly, so
   // only the stationarity rows (g + B (x - x^k)) / y_s remain to evaluate.
   void ScoreInterior(const KktVector& v) {
-    const int nv = p_.num_vars;
+    // Over all 4 coordinates: the padding has g_i = 0, d_i = 0 and zero rows
+    // and columns of B (SetSurrogate), so its rows are 0.
     const Vec4 d = v.head<kScaMaxVars>() - p_.x_k;
-    double res = 0.0;
-    for (int i = 0; i < nv; ++i) {
-      double r = p_.g[i];
-      for (int k = 0; k < nv; ++k) r += p_.b(i, k) * d[k];
-      res = std::max(res, std::abs(r));
-    }
-    res /= residual_.y_scale();
+    const double res = (p_.g + p_.b * d).cwiseAbs().maxCoeff() / residual_.y_scale();
     if (!std::isfinite(res) || !(res < best_.kkt_residual)) return;
     best_.kkt_residual = res;
     best_.v = v;

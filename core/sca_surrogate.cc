@@ -66,7 +66,7 @@ void SymmetricEigenN(Mat4 a, Vec4* lambda, Mat4* v) {
 // True when the leading n x n block of h is positive definite (a Cholesky
 // factorization succeeds): the common case near a minimum.
 bool PositiveDefinite(const Mat4& h, int n) {
-  double l[kScaMaxVars][kScaMaxVars] = {};
+  double l[kScaMaxVars][kScaMaxVars];  // written before read
   return CholeskyLower(h, n, l);
 }
 
