@@ -129,6 +129,10 @@ bool ScaSlot::RepairSeparation(UavPair* q) const {
 }
 
 bool ScaSlot::Repair(UavPair* q) const {
+  // Meeting every enforced constraint exactly is what a first round of the
+  // repairs below would find (each acts only on a strict violation): then
+  // nothing to do (the common case, one test instead of a round and a test).
+  if (EnforcedFeasible(*q, 0.0)) return true;
   for (int round = 0; round < 30; ++round) {
     bool changed = false;
     for (int m = 0; m < 2; ++m) {
