@@ -313,6 +313,42 @@ std::string_view ToString(ScaTermination t) {
   return "unknown";
 }
 
+// The numbers as std::to_chars(..., scientific, 6) writes them, by
+// AppendScientific6 at a tenth of its cost. Appended piece by piece into one
+// reserved buffer (no temporaries).
+std::string ScaSummary::Message() const {
+  if (termination == ScaTermination::kInvalidInput) return input_error;
+  std::string m;
+  m.reserve(160);
+  m += "sca ";
+  m += ToString(surrogate);
+  m += ": ";
+  m += ToString(termination);
+  m += " after ";
+  m += std::to_string(iterations);
+  m += " iterations";
+  if (!crb_history_m2.empty()) {
+    m += ", CRB ";
+    AppendScientific6(crb_history_m2.front(), &m);
+    m += " -> ";
+    AppendScientific6(crb_m2, &m);
+    m += " m^2";
+  }
+  if (!feasible) {
+    m += ", unmet ";
+    m += ToString(unmet);
+    m += " by ";
+    AppendScientific6(max_violation_m, &m);
+    m += " m";
+  }
+  if (starts > 1) {
+    m += ", ";
+    m += std::to_string(starts);
+    m += " starts";
+  }
+  return m;
+}
+
 ScaOptions ScaOptions::FromScenario(const Scenario& s) {
   ScaOptions o;
   o.surrogate = s.sca_surrogate;
@@ -376,12 +412,21 @@ bool ScaOptions::IsValid(std::string* why) const {
 }
 
 ScaOptimizer::ScaOptimizer(const Scenario& scenario, const ScaOptions& options)
-    : scenario_(scenario), options_(options) {}
+    : scenario_(scenario), options_(options), model_(scenario) {
+  options_valid_ = options_.IsValid(&options_why_);
+}
 
 UavPair ScaOptimizer::Solve(const SlotProblem& problem, ScaSummary* summary) const {
   ScaSummary local;
   ScaSummary* sum = summary != nullptr ? summary : &local;
-  *sum = ScaSummary();
+  {
+    // Every field reset; the history keeps its capacity for a caller that
+    // reuses its summary.
+    std::vector<double> history = std::move(sum->crb_history_m2);
+    *sum = ScaSummary();
+    history.clear();
+    sum->crb_history_m2 = std::move(history);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   UavPair result = SafePrevious(problem);
   try {
@@ -389,12 +434,12 @@ UavPair ScaOptimizer::Solve(const SlotProblem& problem, ScaSummary* summary) con
   } catch (const std::exception& e) {
     sum->termination = ScaTermination::kInvalidInput;
     sum->feasible = false;
-    sum->message = std::string("internal error: ") + e.what();
+    sum->input_error = std::string("internal error: ") + e.what();
     result = SafePrevious(problem);
   } catch (...) {
     sum->termination = ScaTermination::kInvalidInput;
     sum->feasible = false;
-    sum->message = "internal error: unknown exception";
+    sum->input_error = "internal error: unknown exception";
     result = SafePrevious(problem);
   }
   sum->solve_time_us = std::chrono::duration<double, std::micro>(
@@ -446,10 +491,12 @@ RunResult RunStarts(const ScaSlot& slot, const ScaOptions& opt, const UavPair& s
   return best;
 }
 
-// The result's feasibility, termination and log line.
+// The result's feasibility and termination (the log line is formatted by
+// ScaSummary::Message when asked).
 void Finish(const SlotEvaluator& ev, const UavPair& result, bool converged,
             ScaSurrogate surrogate, ScaSummary* sum) {
-  const SlotViolations v = ev.Violations(result);
+  const SlotViolations v = ev.ViolationsWithoutMargin(result);
+  sum->surrogate = surrogate;
   sum->crb_m2 = ev.Crb(result);
   sum->feasible = ev.IsFeasible(result);
   sum->max_violation_m = v.MaxViolation_m();
@@ -460,57 +507,26 @@ void Finish(const SlotEvaluator& ev, const UavPair& result, bool converged,
   sum->termination = !sum->feasible ? ScaTermination::kInfeasible
                      : converged    ? ScaTermination::kConverged
                                     : ScaTermination::kMaxIterations;
-  // The numbers as std::to_chars(..., scientific, 6) writes them, by
-  // AppendScientific6 at a tenth of its cost: the line is built at every slot.
-  // Appended piece by piece into one reserved buffer (no temporaries).
-  std::string& m = sum->message;
-  m.clear();
-  m.reserve(160);
-  m += "sca ";
-  m += ToString(surrogate);
-  m += ": ";
-  m += ToString(sum->termination);
-  m += " after ";
-  m += std::to_string(sum->iterations);
-  m += " iterations";
-  if (!sum->crb_history_m2.empty()) {
-    m += ", CRB ";
-    AppendScientific6(sum->crb_history_m2.front(), &m);
-    m += " -> ";
-    AppendScientific6(sum->crb_m2, &m);
-    m += " m^2";
-  }
-  if (!sum->feasible) {
-    m += ", unmet ";
-    m += ToString(sum->unmet);
-    m += " by ";
-    AppendScientific6(sum->max_violation_m, &m);
-    m += " m";
-  }
-  if (sum->starts > 1) {
-    m += ", ";
-    m += std::to_string(sum->starts);
-    m += " starts";
-  }
 }
 
 }  // namespace
 
 UavPair ScaOptimizer::SolveImpl(const SlotProblem& problem, ScaSummary* sum) const {
   std::string why;
-  if (!options_.IsValid(&why) || !IsValid(problem, &why)) {
+  if (!options_valid_ || !IsValid(problem, &why)) {
+    sum->surrogate = options_.surrogate;
     sum->termination = ScaTermination::kInvalidInput;
     sum->feasible = false;
-    sum->message = "invalid input: " + why;
+    sum->input_error = "invalid input: " + (options_valid_ ? why : options_why_);
     return SafePrevious(problem);
   }
-  const SlotEvaluator ev(scenario_, problem);
+  const SlotEvaluator ev(model_, problem);
   // The SCA enforces the policy's constraints; the result is judged (and
   // flagged) against the original ones in Finish.
   SlotPlan plan = LeastViolationPlan(ev);
   std::optional<SlotEvaluator> relaxed;
   if (auto p = RelaxedSnrProblem(scenario_, ev, plan, options_.infeasible)) {
-    relaxed.emplace(scenario_, *p);
+    relaxed.emplace(model_, *p);
     plan = LeastViolationPlan(*relaxed);
   }
   const ScaSlot slot(relaxed ? *relaxed : ev, plan);

@@ -71,7 +71,15 @@ struct ScaSummary {
   SlotConstraint unmet = SlotConstraint::kNone;  // the one not met, if infeasible
   double max_violation_m = 0.0;         // of the original constraints at the result
   double solve_time_us = 0.0;           // wall time of Solve
-  std::string message;                  // one line for logs
+  // One line for logs, formatted from the fields of this summary when asked
+  // (Solve does not pay for it at every slot), e.g. "sca proximal: converged
+  // after 3 iterations, CRB 1.234568e+01 -> 9.876543e+00 m^2"; with
+  // kInvalidInput, input_error.
+  std::string Message() const;
+  ScaSurrogate surrogate = ScaSurrogate::kProximal;  // the scheme that ran
+  // kInvalidInput only: "invalid input: <field = value: rule>" or
+  // "internal error: <what>"; empty otherwise.
+  std::string input_error;
 
   // --- Beyond the declared contract (diagnostics) ---
   double crb_m2 = 0.0;                  // CRB at the returned point
@@ -105,6 +113,11 @@ class ScaOptimizer {
 
   Scenario scenario_;
   ScaOptions options_;
+  // Checked once here, reported at every Solve (kInvalidInput).
+  bool options_valid_ = false;
+  std::string options_why_;
+  // The scenario's constants of every slot's SlotEvaluator.
+  SlotModel model_;
 };
 
 }  // namespace bisac

@@ -36,7 +36,7 @@ bool PriorInformationIsValid(const Mat2& a, const Fail& fail) {
     v += "]]";
     return v;
   };
-  const std::string field = "prior_information";
+  const char* const field = "prior_information";  // a std::string only on failure
   if (!a.allFinite()) return fail(field, value(), "must be finite [1/m^2]");
   const double scale = a.cwiseAbs().maxCoeff();
   if (std::abs(a(0, 1) - a(1, 0)) > 1e-12 * scale) {
@@ -121,20 +121,35 @@ SlotConstraint SlotViolations::Worst() const {
   return worst;
 }
 
+SlotModel::SlotModel(const Scenario& scenario)
+    : crb_(scenario),
+      channel_(scenario),
+      los_angle_(scenario.los_angle),
+      scenario_gamma_c_db_(scenario.snr_threshold_db) {
+  if (scenario_gamma_c_db_) scenario_req_ = MakeSnrRequirement(channel_, *scenario_gamma_c_db_);
+}
+
 SlotEvaluator::SlotEvaluator(const Scenario& scenario, const SlotProblem& problem)
-    : problem_(problem), crb_(scenario), channel_(scenario) {
+    : SlotEvaluator(SlotModel(scenario), problem) {}
+
+SlotEvaluator::SlotEvaluator(const SlotModel& model, const SlotProblem& problem)
+    : problem_(problem), crb_(model.crb()), channel_(model.channel()) {
   snr_on_ = problem.snr_threshold_db.has_value();
   if (!snr_on_) {
     disc_.r_max_m = kInf;
     disc_.d_max_m = kInf;
-    intervals_.push_back({0.0, kInf});
+    single_interval_ = {0.0, kInf};
+    num_single_ = 1;
     return;
   }
-  req_ = MakeSnrRequirement(channel_, *problem.snr_threshold_db);
-  disc_ = ComputeRobustDisc(channel_, scenario.los_angle, problem.eps, req_);
+  req_ = model.Requirement(*problem.snr_threshold_db);
+  disc_ = ComputeRobustDisc(channel_, model.los_angle(), problem.eps, req_);
   required_norm_ = problem.eps + std::sqrt(req_.RequiredWorstGain());
   if (disc_.is_disc) {
-    if (disc_.reachable) intervals_.push_back({0.0, disc_.r_max_m});
+    if (disc_.reachable) {
+      single_interval_ = {0.0, disc_.r_max_m};
+      num_single_ = 1;
+    }
     return;
   }
   // Not a disc: the feasible distances from the gain test on the same log grid
@@ -181,16 +196,17 @@ double SlotEvaluator::ChannelNorm(double r_m) const {
 }
 
 double SlotEvaluator::SnrDistanceViolation_m(double r_m) const {
-  if (intervals_.empty()) return r_m;
+  const auto intervals = snr_intervals_m();
+  if (intervals.empty()) return r_m;
   double best = kInf;
-  for (const auto& [lo, hi] : intervals_) {
+  for (const auto& [lo, hi] : intervals) {
     if (r_m >= lo && r_m <= hi) return 0.0;
     best = std::min(best, r_m < lo ? lo - r_m : r_m - hi);
   }
   return best;
 }
 
-SlotViolations SlotEvaluator::Violations(const UavPair& q) const {
+SlotViolations SlotEvaluator::ViolationsWithoutMargin(const UavPair& q) const {
   SlotViolations v;
   const SlotProblem& p = problem_;
   const double step1 = (q.q1 - p.previous.q1).norm();
@@ -198,20 +214,27 @@ SlotViolations SlotEvaluator::Violations(const UavPair& q) const {
   v.mobility1_m = p.move_uav1 ? std::max(0.0, step1 - p.max_step_m) : step1;
   v.mobility2_m = p.move_uav2 ? std::max(0.0, step2 - p.max_step_m) : step2;
   v.separation_m = std::max(0.0, p.min_separation_m - (q.q1 - q.q2).norm());
+  v.snr_margin_db = std::numeric_limits<double>::quiet_NaN();
+  if (!snr_on_) return v;
+  const double r = (q.q1 - p.u_hat).norm();
+  v.snr_m = SnrDistanceViolation_m(r);
+  if (disc_.is_disc) {
+    v.snr_met = disc_.reachable && v.snr_m <= 0.0;
+  } else {
+    v.snr_met = ChannelNorm(r) >= required_norm_;
+  }
+  return v;
+}
+
+SlotViolations SlotEvaluator::Violations(const UavPair& q) const {
+  SlotViolations v = ViolationsWithoutMargin(q);
   if (!snr_on_) {
     v.snr_margin_db = kInf;
     return v;
   }
-  const double r = (q.q1 - p.u_hat).norm();
-  v.snr_m = SnrDistanceViolation_m(r);
-  const double h_norm = ChannelNorm(r);
-  v.snr_margin_db = ToDb(WorstCaseSnr(h_norm, p.eps, req_.pt_w, req_.noise_w)) -
-                    *p.snr_threshold_db;
-  if (disc_.is_disc) {
-    v.snr_met = disc_.reachable && v.snr_m <= 0.0;
-  } else {
-    v.snr_met = h_norm >= required_norm_;
-  }
+  const double h_norm = ChannelNorm((q.q1 - problem_.u_hat).norm());
+  v.snr_margin_db = ToDb(WorstCaseSnr(h_norm, problem_.eps, req_.pt_w, req_.noise_w)) -
+                    *problem_.snr_threshold_db;
   return v;
 }
 

@@ -11,6 +11,7 @@
 #define BISAC_CORE_SLOT_PROBLEM_H_
 
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -78,6 +79,33 @@ struct SlotViolations {
   SlotConstraint Worst() const;
 };
 
+// The part of every slot's evaluation that depends on the scenario only: the
+// CRB model (eq. 19-22), the channel (eq. 5-6), the LoS angle convention and
+// the robust-SNR requirement at the scenario's gamma_c (SPEC section 4). Built
+// once per scenario (ScaOptimizer holds one) and shared by the SlotEvaluators
+// of its slots, so a slot pays for none of their dB -> linear conversions.
+class SlotModel {
+ public:
+  explicit SlotModel(const Scenario& scenario);
+
+  const CrbModel& crb() const { return crb_; }
+  const ChannelModel& channel() const { return channel_; }
+  LosAngle los_angle() const { return los_angle_; }
+  // MakeSnrRequirement(channel(), gamma_c_db), bit-identical; at the
+  // scenario's gamma_c the value computed once here.
+  SnrRequirement Requirement(double gamma_c_db) const {
+    return scenario_gamma_c_db_ == gamma_c_db ? scenario_req_
+                                              : MakeSnrRequirement(channel_, gamma_c_db);
+  }
+
+ private:
+  CrbModel crb_;
+  ChannelModel channel_;
+  LosAngle los_angle_;
+  std::optional<double> scenario_gamma_c_db_;  // the scenario's snr_threshold_db
+  SnrRequirement scenario_req_;                // at it (when on)
+};
+
 // Evaluates the original constraints and the CRB objective of one slot
 // problem (eq. 23a-d at u_hat, eq. 24-27). Construct once per slot: it
 // computes the robust-SNR disc (ComputeRobustDisc) and, when the feasible set
@@ -85,6 +113,9 @@ struct SlotViolations {
 class SlotEvaluator {
  public:
   SlotEvaluator(const Scenario& scenario, const SlotProblem& problem);
+  // The same evaluator (bit-identical in every result) from the scenario's
+  // shared constants: what ScaOptimizer builds at every slot.
+  SlotEvaluator(const SlotModel& model, const SlotProblem& problem);
 
   const SlotProblem& problem() const { return problem_; }
 
@@ -105,6 +136,9 @@ class SlotEvaluator {
   }
 
   SlotViolations Violations(const UavPair& q) const;
+  // Violations(q) without snr_margin_db, which is left NaN (it costs a log10
+  // and the channel gain): what the optimizer's summary needs at every slot.
+  SlotViolations ViolationsWithoutMargin(const UavPair& q) const;
 
   // All original constraints met to relative tolerance rel_tol: mobility
   // |q_m - p_m| <= max_step (1 + rel_tol) (a held UAV: |q_m - p_m| <= rel_tol
@@ -120,9 +154,11 @@ class SlotEvaluator {
   double required_channel_norm() const { return required_norm_; }
   // Horizontal distances r = |q1 - u_hat| meeting the robust constraint, as
   // sorted disjoint closed intervals [lo, hi] [m] (hi may be +inf). With the
-  // disc: {[0, r_max]}; unreachable: empty; off: {[0, +inf]}.
-  const std::vector<std::pair<double, double>>& snr_intervals_m() const {
-    return intervals_;
+  // disc: {[0, r_max]}; unreachable: empty; off: {[0, +inf]}. Valid while
+  // the evaluator lives.
+  std::span<const std::pair<double, double>> snr_intervals_m() const {
+    if (!intervals_.empty()) return intervals_;
+    return {&single_interval_, num_single_};
   }
   // |h_hat| at horizontal distance r from u_hat.
   double ChannelNorm(double r_m) const;
@@ -139,6 +175,10 @@ class SlotEvaluator {
   SnrRequirement req_;
   RobustDisc disc_;
   double required_norm_ = 0.0;
+  // The feasible distances: the disc's (or off's) single interval in place
+  // (no heap allocation per slot), a set that is not a disc in intervals_.
+  std::pair<double, double> single_interval_{0.0, 0.0};
+  std::size_t num_single_ = 0;
   std::vector<std::pair<double, double>> intervals_;
 };
 

@@ -176,7 +176,7 @@ TEST(InfeasiblePolicy, RelaxedThresholdRelaxesSlotsMetWithLessThanItsMargin) {
   ScaSummary lv, rt;
   const UavPair q_lv = SolveWith(s, InfeasiblePolicy::kLeastViolation, p, &lv);
   const UavPair q_rt = SolveWith(s, InfeasiblePolicy::kRelaxedThreshold, p, &rt);
-  ASSERT_TRUE(lv.feasible) << lv.message;
+  ASSERT_TRUE(lv.feasible) << lv.Message();
   const double r_lv = (q_lv.q1 - p.u_hat).norm(), r_rt = (q_rt.q1 - p.u_hat).norm();
   EXPECT_GE(WorstCaseSnrDb(s, r_lv, p.eps), 40.0 - 1e-6);
   EXPECT_FALSE(rt.feasible);

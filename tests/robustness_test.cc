@@ -337,19 +337,19 @@ TEST(RobustnessTest, NoNanNoUndocumentedInfinityNoCrash) {
       ScaSummary sum;
       const UavPair r = opt.Solve(p, &sum);
       if (!r.q1.allFinite() || !r.q2.allFinite()) {
-        fail("SCA returned a non-finite position: " + sum.message);
+        fail("SCA returned a non-finite position: " + sum.Message());
         continue;
       }
-      if (!NotNan(sum.crb_m2) || !NotNan(sum.max_violation_m)) fail("SCA summary has NaN: " + sum.message);
+      if (!NotNan(sum.crb_m2) || !NotNan(sum.max_violation_m)) fail("SCA summary has NaN: " + sum.Message());
       if (sum.feasible) {
         if (!ev.IsFeasible(r, 1e-6)) {
           fail("SCA says feasible but the point violates " + std::string(ToString(ev.Violations(r).Worst())) +
-               " by " + std::to_string(ev.Violations(r).MaxViolation_m()) + " m: " + sum.message);
+               " by " + std::to_string(ev.Violations(r).MaxViolation_m()) + " m: " + sum.Message());
         }
       } else {
         ++sca_flagged;
         if (sum.unmet == SlotConstraint::kNone && sum.termination != ScaTermination::kInvalidInput) {
-          fail("SCA flags the slot infeasible without naming the constraint: " + sum.message);
+          fail("SCA flags the slot infeasible without naming the constraint: " + sum.Message());
         }
       }
     }

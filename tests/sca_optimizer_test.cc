@@ -208,11 +208,11 @@ TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
   for (size_t i = 0; i < set.cases.size(); ++i) {
     const Case& c = set.cases[i];
     SCOPED_TRACE("instance " + std::to_string(i) + ": " + Describe(c.problem));
-    EXPECT_TRUE(c.proximal_summary.feasible) << c.proximal_summary.message;
+    EXPECT_TRUE(c.proximal_summary.feasible) << c.proximal_summary.Message();
     EXPECT_TRUE(MeetsOriginalConstraints(s, c.problem, c.proximal));
     EXPECT_NE(c.proximal_summary.termination, ScaTermination::kInfeasible);
     const double gap = Ratio(c.proximal_summary.crb_m2, c.reference.crb_m2);
-    EXPECT_LE(gap, 1e-3) << c.proximal_summary.message;
+    EXPECT_LE(gap, 1e-3) << c.proximal_summary.Message();
     EXPECT_DOUBLE_EQ(c.proximal_summary.crb_m2,
                      CrbModel(s).Crb(c.problem.u_hat, c.proximal));
     if (gap > worst) {
@@ -251,7 +251,7 @@ TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
   for (int k = 0; k < 5 && k < static_cast<int>(order.size()); ++k) {
     const Case& c = set.cases[order[k].second];
     std::printf("  largest gap #%d: %+.3e instance %d: %s; %s\n", k + 1, order[k].first,
-                order[k].second, Describe(c.problem).c_str(), c.proximal_summary.message.c_str());
+                order[k].second, Describe(c.problem).c_str(), c.proximal_summary.Message().c_str());
   }
   std::printf(
       "[proximal] SCA iterations (run from q^0): median %.0f, p90 %.0f, max %.0f; "
@@ -277,7 +277,7 @@ TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
       total_starts, static_cast<double>(total_starts) / set.cases.size());
   std::printf("  slowest slot: instance %zu, %.0f us: %s (%d solves)\n", slowest,
               set.cases[slowest].proximal_summary.solve_time_us,
-              set.cases[slowest].proximal_summary.message.c_str(),
+              set.cases[slowest].proximal_summary.Message().c_str(),
               set.cases[slowest].proximal_summary.subproblem_solves);
   std::vector<double> letter_iters;
   long long letter_failures = 0;
@@ -316,7 +316,7 @@ TEST(ScaOptimizer, ProximalHistoryNeverIncreasesAfterFeasibility) {
   for (size_t i = 0; i < set.cases.size(); ++i) {
     const ScaSummary& sum = set.cases[i].proximal_summary;
     SCOPED_TRACE("instance " + std::to_string(i) + ": " + Describe(set.cases[i].problem) +
-                 "; " + sum.message);
+                 "; " + sum.Message());
     const auto& h = sum.crb_history_m2;
     ASSERT_EQ(h.size(), static_cast<size_t>(sum.iterations) + 1);
     ASSERT_GE(sum.first_feasible_iterate, 0);
@@ -466,7 +466,7 @@ TEST(ScaOptimizer, StartOnSeparationBoundaryIsHandled) {
     p.eps = 0.0;
     ScaSummary sum;
     const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
-    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(sum.feasible) << sum.Message();
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
     EXPECT_EQ(sum.first_feasible_iterate, 0);
     EXPECT_LE(sum.crb_m2, sum.crb_history_m2.front());
@@ -488,7 +488,7 @@ TEST(ScaOptimizer, StartOnSnrDiscBoundaryIsHandled) {
     p.move_uav2 = move2;
     ScaSummary sum;
     const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
-    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(sum.feasible) << sum.Message();
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
     const ReferenceResult ref = ReferenceSolver(s).Solve(p);
     ASSERT_TRUE(ref.found);
@@ -509,7 +509,7 @@ TEST(ScaOptimizer, SingularStartsAreLeft) {
     ScaSummary sum;
     const UavPair q = sca.Solve(p, &sum);
     EXPECT_EQ(sum.crb_history_m2.front(), kInf);
-    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(sum.feasible) << sum.Message();
     EXPECT_TRUE(std::isfinite(sum.crb_m2));
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
   }
@@ -554,7 +554,7 @@ TEST(ScaOptimizer, HeldUavsAndDegenerateInputsNeverThrowOrNaN) {
   d.snr_threshold_db.reset();
   q = sca.Solve(d, &sum);
   EXPECT_TRUE(q.q1.allFinite() && q.q2.allFinite());
-  EXPECT_TRUE(sum.feasible) << sum.message;
+  EXPECT_TRUE(sum.feasible) << sum.Message();
 }
 
 TEST(ScaOptimizer, InvalidProblemIsReportedNotThrown) {
@@ -567,13 +567,13 @@ TEST(ScaOptimizer, InvalidProblemIsReportedNotThrown) {
   UavPair q = sca.Solve(p, &sum);
   EXPECT_EQ(sum.termination, ScaTermination::kInvalidInput);
   EXPECT_FALSE(sum.feasible);
-  EXPECT_NE(sum.message.find("u_hat"), std::string::npos) << sum.message;
+  EXPECT_NE(sum.Message().find("u_hat"), std::string::npos) << sum.Message();
   EXPECT_EQ(q.q1, p.previous.q1);
   p = BaseSlot();
   p.eps = -1.0;
   q = sca.Solve(p, &sum);
   EXPECT_EQ(sum.termination, ScaTermination::kInvalidInput);
-  EXPECT_NE(sum.message.find("eps"), std::string::npos) << sum.message;
+  EXPECT_NE(sum.Message().find("eps"), std::string::npos) << sum.Message();
   p = BaseSlot();
   p.previous.q2 = Vec2(kInf, 0.0);
   q = sca.Solve(p, &sum);
@@ -584,7 +584,7 @@ TEST(ScaOptimizer, InvalidProblemIsReportedNotThrown) {
   p = BaseSlot();
   q = ScaOptimizer(s, bad).Solve(p, &sum);
   EXPECT_EQ(sum.termination, ScaTermination::kInvalidInput);
-  EXPECT_NE(sum.message.find("max_iterations"), std::string::npos) << sum.message;
+  EXPECT_NE(sum.Message().find("max_iterations"), std::string::npos) << sum.Message();
 }
 
 TEST(ScaOptions, IsValidRejectsBadOptionsNamingTheField) {
@@ -650,11 +650,11 @@ TEST(ScaOptimizer, ConvergesOnLetterScenarioSlotAndAtHighReflectionPower) {
     ScaSummary sum;
     const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
     EXPECT_TRUE(sum.feasible);
-    EXPECT_EQ(sum.termination, ScaTermination::kConverged) << sum.message;
+    EXPECT_EQ(sum.termination, ScaTermination::kConverged) << sum.Message();
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
     const ReferenceResult ref = ReferenceSolver(s).Solve(p);
     EXPECT_LE(Ratio(sum.crb_m2, ref.crb_m2), 1e-3);
-    std::printf("|xi|^2 = %g: %s (%.0f us)\n", xi2, sum.message.c_str(), sum.solve_time_us);
+    std::printf("|xi|^2 = %g: %s (%.0f us)\n", xi2, sum.Message().c_str(), sum.solve_time_us);
   }
 }
 
@@ -759,7 +759,7 @@ TEST(SlotEvaluator, NonDiscSetAgreesWithTheGainCondition) {
   p.previous = {Vec2(58.0, 0.0), Vec2(-20.0, 70.0)};
   ScaSummary sum;
   const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
-  EXPECT_TRUE(sum.feasible) << sum.message;
+  EXPECT_TRUE(sum.feasible) << sum.Message();
   EXPECT_TRUE(SlotEvaluator(s, p).IsFeasible(q));
   EXPECT_GE(SlotEvaluator(s, p).ChannelNorm((q.q1 - p.u_hat).norm()),
             ev.required_channel_norm() * (1.0 - kTol));
@@ -836,12 +836,12 @@ TEST(ScaOptimizer, PriorAwareObjectiveMatchesReference) {
     SCOPED_TRACE("instance " + std::to_string(i) + ": " + Describe(p));
     ScaSummary sum;
     const UavPair q = sca.Solve(p, &sum);
-    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(sum.feasible) << sum.Message();
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
     EXPECT_EQ(sum.crb_m2, crb.Pcrb(p.u_hat, q, p.prior_information));
     EXPECT_LT(sum.crb_m2, crb.Crb(p.u_hat, q));  // the prior adds information
     const double gap = Ratio(sum.crb_m2, ref.crb_m2);
-    EXPECT_LE(gap, 1e-3) << sum.message;
+    EXPECT_LE(gap, 1e-3) << sum.Message();
     worst = std::max(worst, gap);
   }
   EXPECT_GE(solved, 100);
