@@ -24,12 +24,24 @@ double HoldDistance_m(const SlotEvaluator& ev, const SlotPlan& plan) {
   return (plan.fixed.q1 - ev.problem().u_hat).norm();
 }
 
+// 10^(-margin_db / 20), memoized for the last margin seen by this thread
+// (a pure memo, so results do not depend on what ran before): the pow was a
+// fifth of this policy's cost at every slot that enforces the SNR constraint.
+double AmplitudeFactor(double margin_db) {
+  thread_local double last_margin_db = 0.0, last_factor = 1.0;  // 10^-0 = 1 exactly
+  if (!(margin_db == last_margin_db)) {
+    last_factor = std::pow(10.0, -margin_db / 20.0);
+    last_margin_db = margin_db;
+  }
+  return last_factor;
+}
+
 // relaxed_threshold's requirement: the best worst-case amplitude best - eps
 // lowered by margin_db (SPEC section 4: worst-case SNR = Pt (|h_hat| - eps)^2
 // / sigma_c^2); where the worst case is 0 everywhere (best <= eps), the best
 // nominal amplitude lowered by margin_db.
 double RelaxedNorm(double best, double eps, double margin_db) {
-  const double factor = std::pow(10.0, -margin_db / 20.0);
+  const double factor = AmplitudeFactor(margin_db);
   return best > eps ? eps + (best - eps) * factor : best * factor;
 }
 
@@ -49,7 +61,9 @@ std::optional<SlotProblem> Relaxed(const Scenario& s, const SlotEvaluator& ev, c
                             RelaxedNorm(ev.ChannelNorm(HoldDistance_m(ev, plan)), eps, margin_db));
   }
   if (!plan.enforce_snr) return std::nullopt;
-  const double a = RelaxedNorm(ev.ChannelNorm(BestReachableDistance_m(ev)), eps, margin_db);
+  const double r_best = std::isnan(plan.best_snr_distance_m) ? BestReachableDistance_m(ev)
+                                                             : plan.best_snr_distance_m;
+  const double a = RelaxedNorm(ev.ChannelNorm(r_best), eps, margin_db);
   if (!(a < ev.required_channel_norm())) return std::nullopt;  // margin_db to spare
   return WithRequiredNorm(s, ev.problem(), a);
 }

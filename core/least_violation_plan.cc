@@ -89,13 +89,21 @@ Vec2 UnitOr(const Vec2& v, const Vec2& fallback) {
   return Vec2(1.0, 0.0);
 }
 
+namespace {
+
+// BestReachableDistance_m over the reachable range.
+double BestDistanceOf(const SlotEvaluator& ev, const DistanceRange& range) {
+  if (ev.disc().is_disc) return range.lo;
+  return ev.ChannelNorm(range.hi) > ev.ChannelNorm(range.lo) ? range.hi : range.lo;
+}
+
+}  // namespace
+
 double BestReachableDistance_m(const SlotEvaluator& ev) {
   const SlotProblem& prob = ev.problem();
   const StepRadii step = StepRadiiOf(prob);
   const Vec2 apart = UnitOr(prob.previous.q1 - prob.previous.q2, Vec2(1.0, 0.0));
-  const DistanceRange range = ReachableDistances(prob, step.r1, step.r2, apart);
-  if (ev.disc().is_disc) return range.lo;
-  return ev.ChannelNorm(range.hi) > ev.ChannelNorm(range.lo) ? range.hi : range.lo;
+  return BestDistanceOf(ev, ReachableDistances(prob, step.r1, step.r2, apart));
 }
 
 SlotPlan LeastViolationPlan(const SlotEvaluator& ev) {
@@ -132,7 +140,8 @@ SlotPlan LeastViolationPlan(const SlotEvaluator& ev) {
   }
   // (3) UAV-1 free with the SNR constraint.
   const DistanceRange range = ReachableDistances(prob, r1, r2, apart);
-  const auto& intervals = ev.snr_intervals_m();
+  plan.best_snr_distance_m = BestDistanceOf(ev, range);
+  const auto intervals = ev.snr_intervals_m();
   bool feasible = false;
   Vec2 hold = range.q_lo;
   if (ev.disc().is_disc) {

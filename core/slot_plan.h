@@ -6,6 +6,7 @@
 #define BISAC_CORE_SLOT_PLAN_H_
 
 #include <array>
+#include <limits>
 
 #include "core/measurement.h"
 
@@ -21,6 +22,11 @@ struct SlotPlan {
   // The robust SNR constraint cannot be met: UAV-1 is held at the point of
   // least SNR violation, fixed.q1 (what infeasible_policy.h may relax).
   bool snr_held = false;
+  // With the SNR constraint enforced (enforce_snr): the horizontal distance
+  // to u_hat at which UAV-1 reaches the largest |h_hat| this slot
+  // (BestReachableDistance_m, least_violation_plan.h), which the relaxed
+  // policy reads; NaN where not computed [m].
+  double best_snr_distance_m = std::numeric_limits<double>::quiet_NaN();
 
   int NumFree() const { return (free[0] ? 1 : 0) + (free[1] ? 1 : 0); }
 };
