@@ -191,3 +191,5 @@ endif()
 bisac_add_test(scientific_format_test)
 # The surrogate's curvature, [H]_+ (issue 11).
 bisac_add_test(sca_surrogate_test)
+# The per-slot evaluator from the scenario's shared constants, SlotModel (issue 11).
+bisac_add_test(slot_problem_test)

@@ -4,6 +4,7 @@
 #include "core/sca_optimizer.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -911,6 +912,115 @@ TEST(ScaSubproblem, MobilityDiscsMatchProjectedGradient) {
   EXPECT_GE(one_binding, 30);
   EXPECT_GE(two_binding, 10);
   EXPECT_GE(none_binding, 10);
+}
+
+// --- The summary: reused across slots, and its log line ---
+
+// The log line of a summary, from its fields, with the library's
+// std::to_chars(..., scientific, 6) for the numbers (the reference
+// ScaSummary::Message's faster formatter must reproduce).
+std::string ExpectedLine(const ScaSummary& sum, const std::string& surrogate) {
+  auto sci = [](double v) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific, 6);
+    return std::string(buf, r.ptr);
+  };
+  std::string line = "sca " + surrogate + ": " + std::string(ToString(sum.termination)) +
+                     " after " + std::to_string(sum.iterations) + " iterations";
+  if (!sum.crb_history_m2.empty()) {
+    line += ", CRB " + sci(sum.crb_history_m2.front()) + " -> " + sci(sum.crb_m2) + " m^2";
+  }
+  if (!sum.feasible) {
+    line += ", unmet " + std::string(ToString(sum.unmet)) + " by " + sci(sum.max_violation_m) +
+            " m";
+  }
+  if (sum.starts > 1) line += ", " + std::to_string(sum.starts) + " starts";
+  return line;
+}
+
+// Random slots around the origin: SNR disc of random radius (some out of
+// reach), one or two UAVs moving, some invalid (eps < 0).
+SlotProblem RandomSummarySlot(const Scenario& s, Rng* rng) {
+  SlotProblem p = BaseSlot();
+  p.move_uav2 = rng->Uniform(0.0, 1.0) < 0.5;
+  const double r_max = rng->Uniform(20.0, 120.0);
+  p.snr_threshold_db = 25.0;
+  p.eps = EpsForRadius(s, 25.0, r_max);
+  const double a = rng->Uniform(0.0, 2.0 * M_PI);
+  p.previous.q1 = rng->Uniform(0.3, 1.4) * r_max * Vec2(std::cos(a), std::sin(a));
+  p.previous.q2 = p.previous.q1 + rng->Uniform(30.0, 150.0) * Vec2(std::sin(a), -std::cos(a));
+  if (rng->Uniform(0.0, 1.0) < 0.05) p.eps = -1.0;
+  return p;
+}
+
+TEST(ScaSummary, ReusedSummaryEqualsAFreshOne) {
+  // Solve resets every field of the summary it is given (the history keeps
+  // its capacity only): a summary that held other slots, longer histories,
+  // infeasible and invalid ones among them, reads as a fresh one.
+  const Scenario s;
+  const ScaOptimizer sca(s, ScaOptions::FromScenario(s));
+  Rng rng(99);
+  ScaSummary reused;
+  int infeasible = 0, invalid = 0;
+  for (int i = 0; i < 300; ++i) {
+    const SlotProblem p = RandomSummarySlot(s, &rng);
+    ScaSummary fresh;
+    const UavPair q_fresh = sca.Solve(p, &fresh);
+    const UavPair q_reused = sca.Solve(p, &reused);
+    ASSERT_TRUE(q_fresh.q1 == q_reused.q1 && q_fresh.q2 == q_reused.q2) << "slot " << i;
+    EXPECT_EQ(reused.iterations, fresh.iterations);
+    EXPECT_EQ(reused.crb_history_m2, fresh.crb_history_m2);
+    EXPECT_EQ(reused.termination, fresh.termination);
+    EXPECT_EQ(reused.feasible, fresh.feasible);
+    EXPECT_EQ(reused.unmet, fresh.unmet);
+    EXPECT_EQ(reused.max_violation_m, fresh.max_violation_m);
+    EXPECT_EQ(reused.crb_m2, fresh.crb_m2);
+    EXPECT_EQ(reused.first_feasible_iterate, fresh.first_feasible_iterate);
+    EXPECT_EQ(reused.subproblem_solves, fresh.subproblem_solves);
+    EXPECT_EQ(reused.subproblem_failures, fresh.subproblem_failures);
+    EXPECT_EQ(reused.majorization_rejections, fresh.majorization_rejections);
+    EXPECT_EQ(reused.starts, fresh.starts);
+    EXPECT_EQ(reused.best_start, fresh.best_start);
+    EXPECT_EQ(reused.surrogate, fresh.surrogate);
+    EXPECT_EQ(reused.input_error, fresh.input_error);
+    EXPECT_EQ(reused.Message(), fresh.Message());
+    infeasible += fresh.termination == ScaTermination::kInfeasible;
+    invalid += fresh.termination == ScaTermination::kInvalidInput;
+  }
+  EXPECT_GT(infeasible, 10);
+  EXPECT_GT(invalid, 5);
+}
+
+TEST(ScaSummary, MessageIsTheLogLineOfItsFields) {
+  // Both surrogates; converged, infeasible and multi-start slots; and the
+  // invalid input's reason.
+  const Scenario s;
+  int infeasible = 0, multi_start = 0, checked = 0;
+  for (ScaSurrogate surrogate : {ScaSurrogate::kProximal, ScaSurrogate::kLetter}) {
+    ScaOptions opt = ScaOptions::FromScenario(s);
+    opt.surrogate = surrogate;
+    const ScaOptimizer sca(s, opt);
+    const std::string name(ToString(surrogate));
+    Rng rng(5);
+    for (int i = 0; i < 200; ++i) {
+      const SlotProblem p = RandomSummarySlot(s, &rng);
+      ScaSummary sum;
+      sca.Solve(p, &sum);
+      if (sum.termination == ScaTermination::kInvalidInput) {
+        EXPECT_EQ(sum.Message(), sum.input_error);
+        EXPECT_EQ(sum.Message().rfind("invalid input: eps = -1: ", 0), 0u) << sum.Message();
+        continue;
+      }
+      EXPECT_EQ(sum.Message(), ExpectedLine(sum, name));
+      infeasible += !sum.feasible;
+      multi_start += sum.starts > 1;
+      ++checked;
+    }
+  }
+  std::printf("[message] %d lines, %d infeasible, %d with restarts\n", checked, infeasible,
+              multi_start);
+  EXPECT_GT(infeasible, 10);
+  EXPECT_GT(multi_start, 0);
 }
 
 }  // namespace
