@@ -121,11 +121,15 @@ class GainInverseTable {
       return std::exp(x_[kNodes - 1] + (log_gain_[kNodes - 1] - y) /
                                            channel_.path_loss_exponent());
     }
-    int lo = 0, hi = kNodes - 1;  // log_gain_[lo] >= y > log_gain_[hi]
-    while (hi - lo > 1) {
-      const int mid = (lo + hi) / 2;
-      (log_gain_[mid] >= y ? lo : hi) = mid;
+    // The node pair log_gain_[lo] >= y > log_gain_[lo + 1] (log_gain_[0] >= y
+    // is given, log_gain_ decreases): the largest such lo, by halving steps
+    // (kNodes a power of two; a conditional add each, no branch to mispredict).
+    static_assert((kNodes & (kNodes - 1)) == 0, "kNodes must be a power of two");
+    int lo = 0;
+    for (int step = kNodes / 2; step > 0; step /= 2) {
+      lo += log_gain_[lo + step] >= y ? step : 0;
     }
+    const int hi = lo + 1;
     const double dy = log_gain_[hi] - log_gain_[lo];
     const double t = (y - log_gain_[lo]) / dy;
     const double t2 = t * t, t3 = t2 * t;
