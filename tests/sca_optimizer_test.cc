@@ -4,6 +4,7 @@
 #include "core/sca_optimizer.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -208,11 +209,11 @@ TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
   for (size_t i = 0; i < set.cases.size(); ++i) {
     const Case& c = set.cases[i];
     SCOPED_TRACE("instance " + std::to_string(i) + ": " + Describe(c.problem));
-    EXPECT_TRUE(c.proximal_summary.feasible) << c.proximal_summary.message;
+    EXPECT_TRUE(c.proximal_summary.feasible) << c.proximal_summary.Message();
     EXPECT_TRUE(MeetsOriginalConstraints(s, c.problem, c.proximal));
     EXPECT_NE(c.proximal_summary.termination, ScaTermination::kInfeasible);
     const double gap = Ratio(c.proximal_summary.crb_m2, c.reference.crb_m2);
-    EXPECT_LE(gap, 1e-3) << c.proximal_summary.message;
+    EXPECT_LE(gap, 1e-3) << c.proximal_summary.Message();
     EXPECT_DOUBLE_EQ(c.proximal_summary.crb_m2,
                      CrbModel(s).Crb(c.problem.u_hat, c.proximal));
     if (gap > worst) {
@@ -251,7 +252,7 @@ TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
   for (int k = 0; k < 5 && k < static_cast<int>(order.size()); ++k) {
     const Case& c = set.cases[order[k].second];
     std::printf("  largest gap #%d: %+.3e instance %d: %s; %s\n", k + 1, order[k].first,
-                order[k].second, Describe(c.problem).c_str(), c.proximal_summary.message.c_str());
+                order[k].second, Describe(c.problem).c_str(), c.proximal_summary.Message().c_str());
   }
   std::printf(
       "[proximal] SCA iterations (run from q^0): median %.0f, p90 %.0f, max %.0f; "
@@ -277,7 +278,7 @@ TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
       total_starts, static_cast<double>(total_starts) / set.cases.size());
   std::printf("  slowest slot: instance %zu, %.0f us: %s (%d solves)\n", slowest,
               set.cases[slowest].proximal_summary.solve_time_us,
-              set.cases[slowest].proximal_summary.message.c_str(),
+              set.cases[slowest].proximal_summary.Message().c_str(),
               set.cases[slowest].proximal_summary.subproblem_solves);
   std::vector<double> letter_iters;
   long long letter_failures = 0;
@@ -316,7 +317,7 @@ TEST(ScaOptimizer, ProximalHistoryNeverIncreasesAfterFeasibility) {
   for (size_t i = 0; i < set.cases.size(); ++i) {
     const ScaSummary& sum = set.cases[i].proximal_summary;
     SCOPED_TRACE("instance " + std::to_string(i) + ": " + Describe(set.cases[i].problem) +
-                 "; " + sum.message);
+                 "; " + sum.Message());
     const auto& h = sum.crb_history_m2;
     ASSERT_EQ(h.size(), static_cast<size_t>(sum.iterations) + 1);
     ASSERT_GE(sum.first_feasible_iterate, 0);
@@ -466,7 +467,7 @@ TEST(ScaOptimizer, StartOnSeparationBoundaryIsHandled) {
     p.eps = 0.0;
     ScaSummary sum;
     const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
-    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(sum.feasible) << sum.Message();
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
     EXPECT_EQ(sum.first_feasible_iterate, 0);
     EXPECT_LE(sum.crb_m2, sum.crb_history_m2.front());
@@ -488,7 +489,7 @@ TEST(ScaOptimizer, StartOnSnrDiscBoundaryIsHandled) {
     p.move_uav2 = move2;
     ScaSummary sum;
     const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
-    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(sum.feasible) << sum.Message();
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
     const ReferenceResult ref = ReferenceSolver(s).Solve(p);
     ASSERT_TRUE(ref.found);
@@ -509,7 +510,7 @@ TEST(ScaOptimizer, SingularStartsAreLeft) {
     ScaSummary sum;
     const UavPair q = sca.Solve(p, &sum);
     EXPECT_EQ(sum.crb_history_m2.front(), kInf);
-    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(sum.feasible) << sum.Message();
     EXPECT_TRUE(std::isfinite(sum.crb_m2));
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
   }
@@ -554,7 +555,7 @@ TEST(ScaOptimizer, HeldUavsAndDegenerateInputsNeverThrowOrNaN) {
   d.snr_threshold_db.reset();
   q = sca.Solve(d, &sum);
   EXPECT_TRUE(q.q1.allFinite() && q.q2.allFinite());
-  EXPECT_TRUE(sum.feasible) << sum.message;
+  EXPECT_TRUE(sum.feasible) << sum.Message();
 }
 
 TEST(ScaOptimizer, InvalidProblemIsReportedNotThrown) {
@@ -567,13 +568,13 @@ TEST(ScaOptimizer, InvalidProblemIsReportedNotThrown) {
   UavPair q = sca.Solve(p, &sum);
   EXPECT_EQ(sum.termination, ScaTermination::kInvalidInput);
   EXPECT_FALSE(sum.feasible);
-  EXPECT_NE(sum.message.find("u_hat"), std::string::npos) << sum.message;
+  EXPECT_NE(sum.Message().find("u_hat"), std::string::npos) << sum.Message();
   EXPECT_EQ(q.q1, p.previous.q1);
   p = BaseSlot();
   p.eps = -1.0;
   q = sca.Solve(p, &sum);
   EXPECT_EQ(sum.termination, ScaTermination::kInvalidInput);
-  EXPECT_NE(sum.message.find("eps"), std::string::npos) << sum.message;
+  EXPECT_NE(sum.Message().find("eps"), std::string::npos) << sum.Message();
   p = BaseSlot();
   p.previous.q2 = Vec2(kInf, 0.0);
   q = sca.Solve(p, &sum);
@@ -584,7 +585,7 @@ TEST(ScaOptimizer, InvalidProblemIsReportedNotThrown) {
   p = BaseSlot();
   q = ScaOptimizer(s, bad).Solve(p, &sum);
   EXPECT_EQ(sum.termination, ScaTermination::kInvalidInput);
-  EXPECT_NE(sum.message.find("max_iterations"), std::string::npos) << sum.message;
+  EXPECT_NE(sum.Message().find("max_iterations"), std::string::npos) << sum.Message();
 }
 
 TEST(ScaOptions, IsValidRejectsBadOptionsNamingTheField) {
@@ -650,11 +651,11 @@ TEST(ScaOptimizer, ConvergesOnLetterScenarioSlotAndAtHighReflectionPower) {
     ScaSummary sum;
     const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
     EXPECT_TRUE(sum.feasible);
-    EXPECT_EQ(sum.termination, ScaTermination::kConverged) << sum.message;
+    EXPECT_EQ(sum.termination, ScaTermination::kConverged) << sum.Message();
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
     const ReferenceResult ref = ReferenceSolver(s).Solve(p);
     EXPECT_LE(Ratio(sum.crb_m2, ref.crb_m2), 1e-3);
-    std::printf("|xi|^2 = %g: %s (%.0f us)\n", xi2, sum.message.c_str(), sum.solve_time_us);
+    std::printf("|xi|^2 = %g: %s (%.0f us)\n", xi2, sum.Message().c_str(), sum.solve_time_us);
   }
 }
 
@@ -759,7 +760,7 @@ TEST(SlotEvaluator, NonDiscSetAgreesWithTheGainCondition) {
   p.previous = {Vec2(58.0, 0.0), Vec2(-20.0, 70.0)};
   ScaSummary sum;
   const UavPair q = ScaOptimizer(s, ScaOptions::FromScenario(s)).Solve(p, &sum);
-  EXPECT_TRUE(sum.feasible) << sum.message;
+  EXPECT_TRUE(sum.feasible) << sum.Message();
   EXPECT_TRUE(SlotEvaluator(s, p).IsFeasible(q));
   EXPECT_GE(SlotEvaluator(s, p).ChannelNorm((q.q1 - p.u_hat).norm()),
             ev.required_channel_norm() * (1.0 - kTol));
@@ -836,12 +837,12 @@ TEST(ScaOptimizer, PriorAwareObjectiveMatchesReference) {
     SCOPED_TRACE("instance " + std::to_string(i) + ": " + Describe(p));
     ScaSummary sum;
     const UavPair q = sca.Solve(p, &sum);
-    EXPECT_TRUE(sum.feasible) << sum.message;
+    EXPECT_TRUE(sum.feasible) << sum.Message();
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
     EXPECT_EQ(sum.crb_m2, crb.Pcrb(p.u_hat, q, p.prior_information));
     EXPECT_LT(sum.crb_m2, crb.Crb(p.u_hat, q));  // the prior adds information
     const double gap = Ratio(sum.crb_m2, ref.crb_m2);
-    EXPECT_LE(gap, 1e-3) << sum.message;
+    EXPECT_LE(gap, 1e-3) << sum.Message();
     worst = std::max(worst, gap);
   }
   EXPECT_GE(solved, 100);
@@ -911,6 +912,115 @@ TEST(ScaSubproblem, MobilityDiscsMatchProjectedGradient) {
   EXPECT_GE(one_binding, 30);
   EXPECT_GE(two_binding, 10);
   EXPECT_GE(none_binding, 10);
+}
+
+// --- The summary: reused across slots, and its log line ---
+
+// The log line of a summary, from its fields, with the library's
+// std::to_chars(..., scientific, 6) for the numbers (the reference
+// ScaSummary::Message's faster formatter must reproduce).
+std::string ExpectedLine(const ScaSummary& sum, const std::string& surrogate) {
+  auto sci = [](double v) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific, 6);
+    return std::string(buf, r.ptr);
+  };
+  std::string line = "sca " + surrogate + ": " + std::string(ToString(sum.termination)) +
+                     " after " + std::to_string(sum.iterations) + " iterations";
+  if (!sum.crb_history_m2.empty()) {
+    line += ", CRB " + sci(sum.crb_history_m2.front()) + " -> " + sci(sum.crb_m2) + " m^2";
+  }
+  if (!sum.feasible) {
+    line += ", unmet " + std::string(ToString(sum.unmet)) + " by " + sci(sum.max_violation_m) +
+            " m";
+  }
+  if (sum.starts > 1) line += ", " + std::to_string(sum.starts) + " starts";
+  return line;
+}
+
+// Random slots around the origin: SNR disc of random radius (some out of
+// reach), one or two UAVs moving, some invalid (eps < 0).
+SlotProblem RandomSummarySlot(const Scenario& s, Rng* rng) {
+  SlotProblem p = BaseSlot();
+  p.move_uav2 = rng->Uniform(0.0, 1.0) < 0.5;
+  const double r_max = rng->Uniform(20.0, 120.0);
+  p.snr_threshold_db = 25.0;
+  p.eps = EpsForRadius(s, 25.0, r_max);
+  const double a = rng->Uniform(0.0, 2.0 * M_PI);
+  p.previous.q1 = rng->Uniform(0.3, 1.4) * r_max * Vec2(std::cos(a), std::sin(a));
+  p.previous.q2 = p.previous.q1 + rng->Uniform(30.0, 150.0) * Vec2(std::sin(a), -std::cos(a));
+  if (rng->Uniform(0.0, 1.0) < 0.05) p.eps = -1.0;
+  return p;
+}
+
+TEST(ScaSummary, ReusedSummaryEqualsAFreshOne) {
+  // Solve resets every field of the summary it is given (the history keeps
+  // its capacity only): a summary that held other slots, longer histories,
+  // infeasible and invalid ones among them, reads as a fresh one.
+  const Scenario s;
+  const ScaOptimizer sca(s, ScaOptions::FromScenario(s));
+  Rng rng(99);
+  ScaSummary reused;
+  int infeasible = 0, invalid = 0;
+  for (int i = 0; i < 300; ++i) {
+    const SlotProblem p = RandomSummarySlot(s, &rng);
+    ScaSummary fresh;
+    const UavPair q_fresh = sca.Solve(p, &fresh);
+    const UavPair q_reused = sca.Solve(p, &reused);
+    ASSERT_TRUE(q_fresh.q1 == q_reused.q1 && q_fresh.q2 == q_reused.q2) << "slot " << i;
+    EXPECT_EQ(reused.iterations, fresh.iterations);
+    EXPECT_EQ(reused.crb_history_m2, fresh.crb_history_m2);
+    EXPECT_EQ(reused.termination, fresh.termination);
+    EXPECT_EQ(reused.feasible, fresh.feasible);
+    EXPECT_EQ(reused.unmet, fresh.unmet);
+    EXPECT_EQ(reused.max_violation_m, fresh.max_violation_m);
+    EXPECT_EQ(reused.crb_m2, fresh.crb_m2);
+    EXPECT_EQ(reused.first_feasible_iterate, fresh.first_feasible_iterate);
+    EXPECT_EQ(reused.subproblem_solves, fresh.subproblem_solves);
+    EXPECT_EQ(reused.subproblem_failures, fresh.subproblem_failures);
+    EXPECT_EQ(reused.majorization_rejections, fresh.majorization_rejections);
+    EXPECT_EQ(reused.starts, fresh.starts);
+    EXPECT_EQ(reused.best_start, fresh.best_start);
+    EXPECT_EQ(reused.surrogate, fresh.surrogate);
+    EXPECT_EQ(reused.input_error, fresh.input_error);
+    EXPECT_EQ(reused.Message(), fresh.Message());
+    infeasible += fresh.termination == ScaTermination::kInfeasible;
+    invalid += fresh.termination == ScaTermination::kInvalidInput;
+  }
+  EXPECT_GT(infeasible, 10);
+  EXPECT_GT(invalid, 5);
+}
+
+TEST(ScaSummary, MessageIsTheLogLineOfItsFields) {
+  // Both surrogates; converged, infeasible and multi-start slots; and the
+  // invalid input's reason.
+  const Scenario s;
+  int infeasible = 0, multi_start = 0, checked = 0;
+  for (ScaSurrogate surrogate : {ScaSurrogate::kProximal, ScaSurrogate::kLetter}) {
+    ScaOptions opt = ScaOptions::FromScenario(s);
+    opt.surrogate = surrogate;
+    const ScaOptimizer sca(s, opt);
+    const std::string name(ToString(surrogate));
+    Rng rng(5);
+    for (int i = 0; i < 200; ++i) {
+      const SlotProblem p = RandomSummarySlot(s, &rng);
+      ScaSummary sum;
+      sca.Solve(p, &sum);
+      if (sum.termination == ScaTermination::kInvalidInput) {
+        EXPECT_EQ(sum.Message(), sum.input_error);
+        EXPECT_EQ(sum.Message().rfind("invalid input: eps = -1: ", 0), 0u) << sum.Message();
+        continue;
+      }
+      EXPECT_EQ(sum.Message(), ExpectedLine(sum, name));
+      infeasible += !sum.feasible;
+      multi_start += sum.starts > 1;
+      ++checked;
+    }
+  }
+  std::printf("[message] %d lines, %d infeasible, %d with restarts\n", checked, infeasible,
+              multi_start);
+  EXPECT_GT(infeasible, 10);
+  EXPECT_GT(multi_start, 0);
 }
 
 }  // namespace
