@@ -157,6 +157,31 @@ double CrbModel::Crb(const Vec2& u, const UavPair& q, Vec2* J_crb_q1,
   return CrbAt(Terms(u, q, h1_sq_, h2_sq_, kappa_), J_crb_q1, J_crb_q2);
 }
 
+void CrbModel::CrbOneMoving(const Vec2& u, int moving, const Vec2& q_fixed,
+                            std::span<const double> x, std::span<const double> y,
+                            std::span<double> crb_out) const {
+  // N = rho1^2 d2^6 + rho2^2 d1^6 is symmetric in the legs and c^2 does not
+  // depend on the order of r1 x r2 (the negation is exact), so the moving leg
+  // is written as leg 1 here whichever UAV it is.
+  const Vec2 rf = u - q_fixed;
+  const double rho_f = rf.squaredNorm();
+  const double d_f = rho_f + (moving == 0 ? h2_sq_ : h1_sq_);
+  const double d6_f = d_f * d_f * d_f;
+  const double h_sq = moving == 0 ? h1_sq_ : h2_sq_;
+  const double ux = u.x(), uy = u.y(), fx = rf.x(), fy = rf.y(), kappa = kappa_;
+  const double* __restrict px = x.data();
+  const double* __restrict py = y.data();
+  double* __restrict out = crb_out.data();
+  const std::size_t n = crb_out.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const double rx = ux - px[k], ry = uy - py[k];
+    const double rho = rx * rx + ry * ry;
+    const double d = rho + h_sq;
+    const double c = rx * fy - ry * fx;
+    out[k] = (rho * d6_f + rho_f * (d * d * d)) / (kappa * (c * c));
+  }
+}
+
 namespace {
 
 // One leg's share of the FIM and its derivatives w.r.t. that UAV's position

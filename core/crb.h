@@ -31,6 +31,7 @@
 #define BISAC_CORE_CRB_H_
 
 #include <array>
+#include <span>
 
 #include <Eigen/Core>
 
@@ -97,6 +98,17 @@ class CrbModel {
   double PcrbHessianTraces(const Vec2& u, const UavPair& q, const Mat2& prior_information,
                            Vec4* J_crb_q, Mat4* H_crb_q,
                            std::array<bool, 2> free = {true, true}) const;
+
+  // The CRB (A = 0) of n configurations sharing one UAV: UAV `moving` (0 or
+  // 1) at (x[k], y[k]), the other at q_fixed, written to crb_out[k] [m^2] (the
+  // basin check's screen, sca_starts.h). The fixed leg's rho^2 and d^6 once,
+  // then per configuration the ratio form CRB = N / (kappa c^2) above: one
+  // division, a loop the compiler vectorizes. The same r_m and cross as Crb()
+  // (bit for bit), so it equals Crb() to a few rounding errors at any
+  // geometry, collinear ones included (the budget is in crb_test.cc), but not
+  // bit for bit; +inf where cross = 0 (NaN when both UAVs are above u).
+  void CrbOneMoving(const Vec2& u, int moving, const Vec2& q_fixed, std::span<const double> x,
+                    std::span<const double> y, std::span<double> crb_out) const;
 
   double kappa() const { return kappa_; }
 

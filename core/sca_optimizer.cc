@@ -376,7 +376,7 @@ bool ScaOptions::IsValid(std::string* why) const {
 }
 
 ScaOptimizer::ScaOptimizer(const Scenario& scenario, const ScaOptions& options)
-    : scenario_(scenario), options_(options) {}
+    : scenario_(scenario), options_(options), crb_(scenario) {}
 
 UavPair ScaOptimizer::Solve(const SlotProblem& problem, ScaSummary* summary) const {
   ScaSummary local;
@@ -513,7 +513,7 @@ UavPair ScaOptimizer::SolveImpl(const SlotProblem& problem, ScaSummary* sum) con
     relaxed.emplace(scenario_, *p);
     plan = LeastViolationPlan(*relaxed);
   }
-  const ScaSlot slot(relaxed ? *relaxed : ev, plan);
+  const ScaSlot slot(relaxed ? *relaxed : ev, plan, &crb_);
   const UavPair start = StartOf(slot.plan(), problem);
   UavPair result = start;
   bool converged = true;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/crb.h"
 #include "core/geometry.h"
 #include "core/infeasible_policy.h"
 #include "core/measurement.h"
@@ -105,6 +106,7 @@ class ScaOptimizer {
 
   Scenario scenario_;
   ScaOptions options_;
+  CrbModel crb_;  // scenario_'s, once: the basin check's screen (ScaSlot)
 };
 
 }  // namespace bisac

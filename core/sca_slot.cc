@@ -17,8 +17,9 @@ const Vec2& Pos(const UavPair& q, int m) { return m == 0 ? q.q1 : q.q2; }
 
 }  // namespace
 
-ScaSlot::ScaSlot(const SlotEvaluator& evaluator, const SlotPlan& plan)
-    : ev_(evaluator), plan_(plan) {
+ScaSlot::ScaSlot(const SlotEvaluator& evaluator, const SlotPlan& plan,
+                 const CrbModel* screen_model)
+    : ev_(evaluator), plan_(plan), screen_model_(screen_model) {
   const SlotProblem& p = evaluator.problem();
   step_ = p.max_step_m;
   dmin_ = p.min_separation_m;

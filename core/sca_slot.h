@@ -20,13 +20,20 @@ inline constexpr double kScaAcceptRelTol = 1e-11;
 
 class ScaSlot {
  public:
-  ScaSlot(const SlotEvaluator& evaluator, const SlotPlan& plan);
+  // screen_model, when not null, is the CRB model of the scenario the
+  // evaluator was built from (CrbModel(scenario), as SlotEvaluator builds its
+  // own): the basin check screens its samples with CrbModel::CrbOneMoving
+  // (sca_starts.h) and falls back to the evaluator's objective when the two
+  // do not agree at the incumbent or the objective has prior information.
+  ScaSlot(const SlotEvaluator& evaluator, const SlotPlan& plan,
+          const CrbModel* screen_model = nullptr);
 
   const SlotEvaluator& evaluator() const { return ev_; }
   const SlotPlan& plan() const { return plan_; }
   int num_vars() const { return num_vars_; }
   double step_m() const { return step_; }
   const Vec2& previous(int m) const { return p_[m]; }
+  const CrbModel* screen_model() const { return screen_model_; }
 
   Vec4 ToScaled(const UavPair& q) const;
   UavPair ToPair(const Vec4& x) const;
@@ -52,6 +59,7 @@ class ScaSlot {
 
   const SlotEvaluator& ev_;
   const SlotPlan plan_;
+  const CrbModel* screen_model_ = nullptr;
   double step_ = 0.0, dmin_ = 0.0, scale_ = 1.0;
   Vec2 u_ = Vec2::Zero();
   std::array<Vec2, 2> p_{Vec2::Zero(), Vec2::Zero()};
