@@ -191,3 +191,5 @@ endif()
 bisac_add_test(scientific_format_test)
 # The surrogate's curvature, [H]_+ (issue 11).
 bisac_add_test(sca_surrogate_test)
+# The basin check's screen against the brute-force reference (issue 11).
+bisac_add_test(sca_starts_test)

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -532,6 +534,135 @@ TEST(Pcrb, ZeroPriorIsBitIdenticalToCrbAndSmallPriorConverges) {
     EXPECT_LE(f, crb);
     EXPECT_NEAR(f, crb, 2e-9 * crb) << "trial " << trial;
   });
+}
+
+// CrbOneMoving, the basin check's screen (one UAV on n positions, the other
+// fixed), against Crb() at each configuration.
+//   Error budget (u = eps / 2): both take r_m = u - q_m and cross = r1 x r2
+// by the same operations, bit for bit, so the cancellation in cross is common
+// to both and drops out of their ratio; what is left are roundings of
+// positive terms, none of which cancel. Crb()'s S / D: rho_m^2 (2u), d_m^2
+// (3u), d_m^6 (11u), w_m (12u), S (16u), D = w1 w2 cross^2 (27u), S / D
+// (44u); the ratio form N / (kappa cross^2): N (15u), kappa cross^2 (2u), the
+// quotient (18u). Together 62u = 31 eps to first order, at any geometry,
+// collinear ones included; we assert 64 eps (kOneMovingRelTol, the bound
+// core/sca_starts.cc relies on, with its margin 1e-12 far above it).
+// The scenario puts the UAVs at different altitudes (50 m, 80 m), so that a
+// leg's altitude taken for the other's shows.
+constexpr double kOneMovingRelTol = 64.0 * kEps;
+
+Scenario TwoAltitudeScenario() {
+  Scenario s;
+  s.altitude2_m = 80.0;
+  return s;
+}
+
+// For both choices of the moving UAV: its position in g plus n - 1 random
+// positions within 60 m of it (n = 1 + trial % 9, odd and even lengths),
+// each value against Crb() at the same configuration.
+void ExpectOneMovingMatchesCrb(const CrbModel& model, const Geometry& g, std::mt19937_64& rng,
+                               int trial) {
+  std::uniform_real_distribution<double> off(-60.0, 60.0);
+  const int n = 1 + trial % 9;
+  for (int m = 0; m < 2; ++m) {
+    const Vec2& own = m == 0 ? g.q.q1 : g.q.q2;
+    const Vec2& fixed = m == 0 ? g.q.q2 : g.q.q1;
+    std::vector<double> x(n), y(n), f(n);
+    x[0] = own.x();
+    y[0] = own.y();
+    for (int k = 1; k < n; ++k) {
+      x[k] = own.x() + off(rng);
+      y[k] = own.y() + off(rng);
+    }
+    model.CrbOneMoving(g.u, m, fixed, x, y, f);
+    for (int k = 0; k < n; ++k) {
+      UavPair q = g.q;
+      (m == 0 ? q.q1 : q.q2) = Vec2(x[k], y[k]);
+      const double crb = model.Crb(g.u, q);
+      ASSERT_TRUE(std::isfinite(crb)) << "trial " << trial;
+      EXPECT_NEAR(f[k], crb, kOneMovingRelTol * crb)
+          << "trial " << trial << " moving UAV-" << (m + 1) << " sample " << k;
+    }
+  }
+}
+
+TEST(CrbOneMoving, EqualsCrbOnRandomGeometries) {
+  const Scenario s = TwoAltitudeScenario();
+  const CrbModel model(s);
+  for (uint64_t seed : {11u, 12u, 13u}) {
+    std::mt19937_64 rng(seed);
+    for (int trial = 0; trial < 1000; ++trial) {
+      ExpectOneMovingMatchesCrb(model, RandomGeometry(rng, s.altitude1_m), rng, trial);
+    }
+  }
+}
+
+// Near the singular set (the angle at the target down to 1e-3, UAV-1 down to
+// 5 cm from the point above it) the budget above still holds against Crb().
+// And against the exact CRB of the same offsets r_m = u - q_m (rounded to
+// double, as both compute them; evaluated in long double, 64-bit
+// significand) both carry the rounding of cross = r1x r2y - r1y r2x,
+// relative <= u (|r1x r2y| + |r1y r2x|) / |cross| + u <= u (1 / sin + 1),
+// doubled in cross^2: |f - f_exact| <= (18u + 2u / sin + 2u) f for the
+// ratio form, (44u + 2u / sin + 2u) f for Crb(); the long double evaluation
+// itself errs by ~2^-64 / sin = eps / (4096 sin). We assert
+// (32 eps + 2 eps / sin) f.
+long double ExactCrb(const Scenario& s, const CrbModel& model, const Vec2& u, const UavPair& q) {
+  const Vec2 r1 = u - q.q1, r2 = u - q.q2;
+  const long double r1x = r1.x(), r1y = r1.y(), r2x = r2.x(), r2y = r2.y();
+  const long double rho1 = r1x * r1x + r1y * r1y, rho2 = r2x * r2x + r2y * r2y;
+  const long double d1 = rho1 + static_cast<long double>(s.altitude1_m) * s.altitude1_m;
+  const long double d2 = rho2 + static_cast<long double>(s.altitude2_m) * s.altitude2_m;
+  const long double c = r1x * r2y - r1y * r2x;
+  return (rho1 * d2 * d2 * d2 + rho2 * d1 * d1 * d1) / (model.kappa() * c * c);
+}
+
+TEST(CrbOneMoving, AccurateNearSingularGeometries) {
+  const Scenario s = TwoAltitudeScenario();
+  const CrbModel model(s);
+  std::mt19937_64 rng(14);
+  for (int trial = 0; trial < 3000; ++trial) {
+    double sin_angle = 0.0;
+    const Geometry g = NearSingularGeometry(rng, s.altitude1_m, &sin_angle);
+    ExpectOneMovingMatchesCrb(model, g, rng, trial);
+    const double tol = 32.0 * kEps + 2.0 * kEps / sin_angle;
+    const long double exact = ExactCrb(s, model, g.u, g.q);
+    for (int m = 0; m < 2; ++m) {
+      const Vec2& own = m == 0 ? g.q.q1 : g.q.q2;
+      double f = 0.0;
+      model.CrbOneMoving(g.u, m, m == 0 ? g.q.q2 : g.q.q1, {&own.x(), 1}, {&own.y(), 1},
+                         {&f, 1});
+      EXPECT_LE(std::abs(f - exact), tol * exact)
+          << "trial " << trial << " moving UAV-" << (m + 1) << ", sin " << sin_angle;
+    }
+    EXPECT_LE(std::abs(model.Crb(g.u, g.q) - exact), tol * exact) << "trial " << trial;
+  }
+}
+
+// Where Crb() is +inf (cross = 0) the screen is not finite either: +inf
+// with one UAV above the target or both on one line through it, NaN (0 / 0)
+// with both above it.
+TEST(CrbOneMoving, SingularConfigurationsAreNotFinite) {
+  const Scenario s = TwoAltitudeScenario();
+  const CrbModel model(s);
+  const Vec2 u(100, 100);
+  const double inf = std::numeric_limits<double>::infinity();
+  // UAV-1 moving over {above u, on the line through u and q2 (both sides)};
+  // UAV-2 fixed at (140, 100).
+  const std::vector<double> x = {100.0, 40.0, 170.0}, y = {100.0, 100.0, 100.0};
+  for (int m = 0; m < 2; ++m) {
+    std::vector<double> f(3);
+    model.CrbOneMoving(u, m, Vec2(140, 100), x, y, f);
+    for (int k = 0; k < 3; ++k) {
+      UavPair q{Vec2(x[k], y[k]), Vec2(140, 100)};
+      if (m == 1) std::swap(q.q1, q.q2);
+      EXPECT_EQ(model.Crb(u, q), inf) << k;
+      EXPECT_EQ(f[k], inf) << "moving UAV-" << (m + 1) << ", sample " << k;
+    }
+  }
+  double f = 0.0;
+  model.CrbOneMoving(u, 0, u, {&u.x(), 1}, {&u.y(), 1}, {&f, 1});
+  EXPECT_TRUE(std::isnan(f));
 }
 
 }  // namespace
