@@ -150,7 +150,8 @@ std::vector<UavPair> RestartCandidates(const ScaSlot& slot, const UavPair& incum
   };
   std::array<Scored, 2 * kNumRingSamples> scored;  // uninitialized: no stores
   int num_scored = 0;
-  const double screen_bar = bar * (1.0 + kScreenMargin);  // bar > 0: looser
+  // Looser for bar > 0 (bar <= 0 keeps no sample either way: f > 0).
+  const double screen_bar = bar * (1.0 + kScreenMargin);
   for (int m = 0; m < 2; ++m) {
     if (!plan.free[m]) continue;
     RingSamples s = SamplesOf(slot, m, incumbent);

@@ -9,7 +9,11 @@
 // subproblem): deterministic samples of the feasible set (rings of the
 // mobility discs) are scored, and a restart is paid for only from a sample
 // that beats the run's result, or, when that run stopped at k_max without
-// converging, from the best samples.
+// converging, from the best samples. With the slot's screen model (A = 0)
+// one UAV's samples are first scored together by CrbModel::CrbOneMoving
+// (one division each); only those its slightly looser bar lets pass are
+// decided by the exact objective, so the starts are those of the exact
+// check.
 #ifndef BISAC_CORE_SCA_STARTS_H_
 #define BISAC_CORE_SCA_STARTS_H_
 
