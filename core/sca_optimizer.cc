@@ -530,7 +530,7 @@ UavPair ScaOptimizer::SolveImpl(const SlotProblem& problem, ScaSummary* sum) con
     relaxed.emplace(model_, *p);
     plan = LeastViolationPlan(*relaxed);
   }
-  const ScaSlot slot(relaxed ? *relaxed : ev, plan);
+  const ScaSlot slot(relaxed ? *relaxed : ev, plan, &model_.crb());
   const UavPair start = StartOf(slot.plan(), problem);
   UavPair result = start;
   bool converged = true;

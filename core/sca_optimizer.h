@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/crb.h"
 #include "core/geometry.h"
 #include "core/infeasible_policy.h"
 #include "core/measurement.h"

@@ -193,3 +193,5 @@ bisac_add_test(scientific_format_test)
 bisac_add_test(sca_surrogate_test)
 # The per-slot evaluator from the scenario's shared constants, SlotModel (issue 11).
 bisac_add_test(slot_problem_test)
+# The basin check's screen against the brute-force reference (issue 11).
+bisac_add_test(sca_starts_test)
