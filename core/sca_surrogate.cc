@@ -160,104 +160,121 @@ class ShiftedLdlt {
   double d_[4];
 };
 
-// The smallest eigenvalue of the symmetric 4 x 4 a (entries O(1)), by
-// Laguerre's method on its characteristic polynomial
-//   p(x) = det(x I - a) = x^4 - c1 x^3 + c2 x^2 - c3 x + c4
-// (c_k: the sums of the principal k x k minors) from `start`, a lower bound
-// of the spectrum (Gershgorin). All roots of p are real, so from below the
-// smallest one Laguerre's iteration rises monotonically to it, cubically
-// near it (Wilkinson, The Algebraic Eigenvalue Problem, 7.10): 3-5 steps.
-// Only a first estimate: the caller refines the eigenpair and checks it.
-double SmallestEigenvalueLaguerre(const Mat4& a, double start) {
-  // 2 x 2 minors (rows r0, r1; columns k0, k1).
-  auto minor = [&a](int r0, int r1, int k0, int k1) {
-    return a(r0, k0) * a(r1, k1) - a(r0, k1) * a(r1, k0);
-  };
-  const double c1 = a(0, 0) + a(1, 1) + a(2, 2) + a(3, 3);
-  const double c2 = minor(0, 1, 0, 1) + minor(0, 2, 0, 2) + minor(0, 3, 0, 3) +
-                    minor(1, 2, 1, 2) + minor(1, 3, 1, 3) + minor(2, 3, 2, 3);
-  auto minor3 = [&](int i, int j, int k) {  // principal minor on {i, j, k}
-    return a(i, i) * minor(j, k, j, k) - a(i, j) * minor(j, k, i, k) +
-           a(i, k) * minor(j, k, i, j);
-  };
-  const double c3 = minor3(0, 1, 2) + minor3(0, 1, 3) + minor3(0, 2, 3) + minor3(1, 2, 3);
-  // det a by the Laplace expansion along rows (0, 1).
-  const double c4 = minor(0, 1, 0, 1) * minor(2, 3, 2, 3) - minor(0, 1, 0, 2) * minor(2, 3, 1, 3) +
-                    minor(0, 1, 0, 3) * minor(2, 3, 1, 2) + minor(0, 1, 1, 2) * minor(2, 3, 0, 3) -
-                    minor(0, 1, 1, 3) * minor(2, 3, 0, 2) + minor(0, 1, 2, 3) * minor(2, 3, 0, 1);
-  double x = start;
-  for (int it = 0; it < 12; ++it) {
-    const double p = (((x - c1) * x + c2) * x - c3) * x + c4;
-    if (!(p > 0.0)) break;  // at the root to rounding (or past it)
-    const double dp = ((4.0 * x - 3.0 * c1) * x + 2.0 * c2) * x - c3;
-    const double ddp = (12.0 * x - 6.0 * c1) * x + 2.0 * c2;
-    // G = p'/p < 0 below the roots; x += n / (|G| + sqrt((n-1)(n H - G^2))).
-    const double g = dp / p, hh = g * g - ddp / p;
-    const double denom = g - std::sqrt(std::max(3.0 * (4.0 * hh - g * g), 0.0));
-    if (!(denom < 0.0)) break;
-    const double step = -4.0 / denom;
-    x += step;
-    if (!(step > 1e-15 * (std::abs(x) + 1.0))) break;
+// The characteristic polynomial p(x) = det(x I - a) = x^4 - c1 x^3 + c2 x^2
+// - c3 x + c4 of a symmetric 4 x 4 a with entries O(1) (c_k: the sums of the
+// principal k x k minors; c4 = det a). All its roots are real.
+struct CharPoly4 {
+  double c1 = 0.0, c2 = 0.0, c3 = 0.0, c4 = 0.0;
+
+  explicit CharPoly4(const Mat4& a) {
+    // 2 x 2 minors (rows r0, r1; columns k0, k1).
+    auto minor = [&a](int r0, int r1, int k0, int k1) {
+      return a(r0, k0) * a(r1, k1) - a(r0, k1) * a(r1, k0);
+    };
+    c1 = a(0, 0) + a(1, 1) + a(2, 2) + a(3, 3);
+    c2 = minor(0, 1, 0, 1) + minor(0, 2, 0, 2) + minor(0, 3, 0, 3) + minor(1, 2, 1, 2) +
+         minor(1, 3, 1, 3) + minor(2, 3, 2, 3);
+    auto minor3 = [&](int i, int j, int k) {  // principal minor on {i, j, k}
+      return a(i, i) * minor(j, k, j, k) - a(i, j) * minor(j, k, i, k) +
+             a(i, k) * minor(j, k, i, j);
+    };
+    c3 = minor3(0, 1, 2) + minor3(0, 1, 3) + minor3(0, 2, 3) + minor3(1, 2, 3);
+    // det a by the Laplace expansion along rows (0, 1).
+    c4 = minor(0, 1, 0, 1) * minor(2, 3, 2, 3) - minor(0, 1, 0, 2) * minor(2, 3, 1, 3) +
+         minor(0, 1, 0, 3) * minor(2, 3, 1, 2) + minor(0, 1, 1, 2) * minor(2, 3, 0, 3) -
+         minor(0, 1, 1, 3) * minor(2, 3, 0, 2) + minor(0, 1, 2, 3) * minor(2, 3, 0, 1);
   }
-  return x;
-}
+
+  // The largest root below 0 when p(0) = c4 < 0 (an odd number of negative
+  // eigenvalues), by Laguerre's method from x = 0 moving down: for a
+  // polynomial with real roots only, its iterates fall monotonically to the
+  // nearest root below, cubically near it (Wilkinson, The Algebraic
+  // Eigenvalue Problem, 7.10): 2-4 steps. In the form multiplied through by
+  // p (one square root and one division a step):
+  //   x -= n p / (p' - sqrt((n-1) ((n-1) p'^2 - n p p''))),  n = 4, p < 0.
+  // Only an estimate: the caller refines the eigenpair and checks it.
+  double LargestNegativeRoot() const {
+    double x = 0.0;
+    for (int it = 0; it < 12; ++it) {
+      const double p = (((x - c1) * x + c2) * x - c3) * x + c4;
+      if (!(p < 0.0)) break;  // at the root to rounding (or past it)
+      const double dp = ((4.0 * x - 3.0 * c1) * x + 2.0 * c2) * x - c3;
+      const double ddp = (12.0 * x - 6.0 * c1) * x + 2.0 * c2;
+      const double denom = dp - std::sqrt(std::max(3.0 * (3.0 * dp * dp - 4.0 * p * ddp), 0.0));
+      if (!(denom < 0.0)) break;
+      const double step = 4.0 * p / denom;  // > 0
+      x -= step;
+      if (!(step > 1e-15 * (std::abs(x) + 1e-300))) break;
+    }
+    return x;
+  }
+
+  // True when, mu being a root of p (to rounding), the other three roots are
+  // certainly positive: the deflated cubic p(x) / (x - mu) = x^3 + b2 x^2 +
+  // b1 x + b0 (synthetic division) has only real roots, so by Descartes'
+  // rule they are all positive exactly when its coefficients alternate in
+  // sign: b2 < 0 < b1, b0 < 0. Each is required beyond 1e-10 (in the units
+  // of the entries, O(1)); the rounding of c_k and of the division is
+  // ~1e-13, so a smallest positive eigenvalue product below ~1e-10 is left
+  // to the caller's factorization test.
+  bool OtherRootsPositive(double mu) const {
+    constexpr double kMargin = 1e-10;
+    const double b2 = mu - c1;
+    const double b1 = c2 + mu * b2;
+    const double b0 = mu * b1 - c3;
+    return b2 < -kMargin && b1 > kMargin && b0 < -kMargin;
+  }
+};
 
 // Rayleigh-quotient iteration on the symmetric 4 x 4 h from the unit vector
 // *x, at most 6 steps, until |h x - lambda x| <= target; false when that is
 // not reached.
 bool RayleighQuotientIteration(const Mat4& h, double target, Vec4* x, double* lambda) {
   ShiftedLdlt ldlt;
-  *lambda = x->dot(h * *x);
-  double residual = (h * *x - *lambda * *x).norm();
-  for (int it = 0; it < 6 && !(residual <= target); ++it) {
+  const double target_sq = target * target;
+  Vec4 hx = h * *x;
+  *lambda = x->dot(hx);
+  double residual_sq = (hx - *lambda * *x).squaredNorm();
+  for (int it = 0; it < 6 && !(residual_sq <= target_sq); ++it) {
     if (!ldlt.Factor(h, *lambda)) break;  // lambda an eigenvalue to rounding
     const Vec4 y = ldlt.Solve(*x);
     if (!y.allFinite()) break;
     *x = y / y.norm();
-    *lambda = x->dot(h * *x);
-    residual = (h * *x - *lambda * *x).norm();
+    hx = h * *x;
+    *lambda = x->dot(hx);
+    residual_sq = (hx - *lambda * *x).squaredNorm();
   }
-  return residual <= target;
+  return residual_sq <= target_sq;
 }
 
-// [h]_+ = h - lambda v v^T when h (4 x 4, not positive definite) has exactly
-// one negative eigenvalue lambda, unit eigenvector v: the common indefinite
-// case of the CRB Hessian. lambda is first estimated by Laguerre's method on
-// the characteristic polynomial of h / max|h_ij| from the Gershgorin lower
-// bound, v by two steps of inverse iteration at that estimate (one LDL^T);
-// then Rayleigh-quotient iteration to a residual |h v - lambda v| <= 16 eps
-// max|h_ij| (usually met already). Accepted only when lambda < 0 and
-// h + 2 |lambda| v v^T is positive definite (every other eigenvalue > 0);
-// the gap from lambda to them is then >= |lambda|, so [h]_+ is off by at
-// most ~2 |h v - lambda v|, however the estimate was found. False (the
-// caller falls back to Jacobi) otherwise.
-bool PositivePartOneNegative(const Mat4& h, Mat4* out) {
-  double lower = std::numeric_limits<double>::infinity(), scale = 0.0;
-  for (int i = 0; i < 4; ++i) {
-    double radius = 0.0;
-    for (int k = 0; k < 4; ++k) {
-      if (k != i) radius += std::abs(h(i, k));
-      scale = std::max(scale, std::abs(h(i, k)));
-    }
-    lower = std::min(lower, h(i, i) - radius);
-  }
-  if (!(scale > 0.0) || !std::isfinite(scale)) return false;
-  const double estimate =
-      scale * SmallestEigenvalueLaguerre(h / scale, lower / scale - 1e-3);
+// [h]_+ = h - lambda v v^T when h (4 x 4) has exactly one negative
+// eigenvalue lambda, unit eigenvector v: the common indefinite case of the
+// CRB Hessian. cp is the characteristic polynomial of h / scale (scale =
+// max|h_ij|) with det < 0. lambda is first estimated as its largest negative
+// root (Laguerre), v by one inverse-iteration solve at that estimate (one
+// LDL^T), then Rayleigh-quotient iteration to a residual |h v - lambda v| <=
+// 16 eps scale (usually met already). Accepted only when lambda < 0 and the
+// other three eigenvalues are certified positive: by the signs of the
+// deflated polynomial (CharPoly4::OtherRootsPositive), or, where those are
+// too close to 0 to tell, by a Cholesky factorization of h + 2 |lambda| v v^T.
+// The gap from lambda to them is then >= |lambda|, so [h]_+ is off by at most
+// ~2 |h v - lambda v|, however the estimate was found. False (the caller
+// falls back to Jacobi) otherwise.
+bool PositivePartOneNegative(const Mat4& h, double scale, const CharPoly4& cp, Mat4* out) {
+  const double estimate = scale * cp.LargestNegativeRoot();
   ShiftedLdlt ldlt;
   if (!ldlt.Factor(h, estimate) && !ldlt.Factor(h, estimate - 1e-12 * scale)) return false;
-  Vec4 x = Vec4::Constant(0.5);
-  for (int it = 0; it < 2; ++it) {  // one factorization for both steps
-    const Vec4 y = ldlt.Solve(x);
-    if (!y.allFinite() || !(y.squaredNorm() > 0.0)) return false;
-    x = y / y.norm();
-  }
+  const Vec4 y = ldlt.Solve(Vec4::Constant(0.5));
+  if (!y.allFinite() || !(y.squaredNorm() > 0.0)) return false;
+  Vec4 x = y / y.norm();
   const double target = 16.0 * std::numeric_limits<double>::epsilon() * scale;
   double lambda = 0.0;
   if (!RayleighQuotientIteration(h, target, &x, &lambda) || !(lambda < 0.0)) return false;
   // x x^T is exactly symmetric, so out is whenever h is.
   const Mat4 vv = x * x.transpose();
-  if (!PositiveDefinite(h - 2.0 * lambda * vv, 4)) return false;
+  if (!cp.OtherRootsPositive(lambda / scale) && !PositiveDefinite(h - 2.0 * lambda * vv, 4)) {
+    return false;
+  }
   *out = h - lambda * vv;
   return true;
 }
@@ -274,8 +291,30 @@ Mat4 PositivePart(const Mat4& h, int n) {
     }
     return out;
   };
-  if (PositiveDefinite(h, n)) return copy_block();
-  if (PositivePartOneNegative(h, &out)) return out;
+  // Gershgorin's lower bound of the spectrum above 0: positive definite.
+  // Otherwise the sign of det h (the characteristic polynomial's constant
+  // term) sorts the cases: < 0, an odd number of negative eigenvalues (one:
+  // the common indefinite case, PositivePartOneNegative); >= 0, positive
+  // definite (a Cholesky factorization confirms it) or an even number of
+  // negative ones. Jacobi for whatever remains.
+  double lower = std::numeric_limits<double>::infinity(), scale = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    double radius = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      if (k != i) radius += std::abs(h(i, k));
+      scale = std::max(scale, std::abs(h(i, k)));
+    }
+    lower = std::min(lower, h(i, i) - radius);
+  }
+  if (lower > 0.0) return copy_block();
+  if (scale > 0.0 && std::isfinite(scale)) {
+    const CharPoly4 cp(h * (1.0 / scale));  // one division, not 16
+    if (cp.c4 < 0.0) {
+      if (PositivePartOneNegative(h, scale, cp, &out)) return out;
+    } else if (PositiveDefinite(h, n)) {
+      return copy_block();
+    }
+  }
   Vec4 lambda;
   Mat4 v;
   SymmetricEigenN<4>(h, &lambda, &v);

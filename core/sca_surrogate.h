@@ -29,8 +29,9 @@ enum class ScaCurvature {
 };
 
 // The positive part of the symmetric h restricted to its leading n x n block
-// (n = 2: closed form; n = 4: Cholesky test, else cyclic Jacobi); zero
-// elsewhere (and all zero for any other n).
+// (n = 2: closed form; n = 4: Gershgorin or Cholesky test, the one-negative
+// deflation when det h < 0, else cyclic Jacobi); zero elsewhere (and all
+// zero for any other n).
 Mat4 PositivePart(const Mat4& h, int n);
 
 // Sets sp->g and sp->b: gradient g and curvature hess_plus + tau I on the

@@ -22,7 +22,8 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 // signs, 2 all non-positive (one exactly 0), 3 mixed with one eigenvalue
 // ~1e-9 of the largest, 4 a positive pair 1e-7 apart and the rest of either
 // sign, 5 exactly one negative, 6 the same with one positive ~1e-9 of the
-// largest; scaled by 10^[-6, 6]. expected = V diag(max(lambda, 0)) V^T.
+// largest, 7 exactly three negative, 8 one negative and three positive ~1e-6
+// of it; scaled by 10^[-6, 6]. expected = V diag(max(lambda, 0)) V^T.
 struct Case {
   Mat4 h = Mat4::Zero();
   Mat4 expected = Mat4::Zero();
@@ -49,7 +50,13 @@ Case RandomCase(std::mt19937_64& rng, int n, int kind) {
       // case, PositivePartOneNegative), the last positive one ~1e-9 of the
       // largest where the kind is 6.
       case 5: lambda[i] = i == 0 ? -unit(rng) : unit(rng); break;
-      default: lambda[i] = i == 0 ? -unit(rng) : (i == 3 ? 1e-9 * unit(rng) : unit(rng)); break;
+      case 6: lambda[i] = i == 0 ? -unit(rng) : (i == 3 ? 1e-9 * unit(rng) : unit(rng)); break;
+      // Exactly three negative (det < 0, as with one: the odd-count path
+      // must reject it and fall back).
+      case 7: lambda[i] = i == 0 ? unit(rng) : -unit(rng); break;
+      // One negative, the three positive ones ~1e-6 of the largest: the
+      // deflated polynomial's signs too close to 0 to certify them.
+      default: lambda[i] = i == 0 ? -unit(rng) : 1e-6 * unit(rng); break;
     }
   }
   const double scale = std::pow(10.0, 12.0 * std::uniform_real_distribution<double>()(rng) - 6.0);
@@ -85,7 +92,7 @@ Case RandomCase(std::mt19937_64& rng, int n, int kind) {
 TEST(PositivePart, MatchesTheSpectralDefinitionForTwoByTwo) {
   std::mt19937_64 rng(2222);
   for (int trial = 0; trial < 5000; ++trial) {
-    const Case c = RandomCase(rng, 2, trial % 5);
+    const Case c = RandomCase(rng, 2, trial % 5);  // kinds 0-4
     const Mat4 p = PositivePart(c.h, 2);
     const double tol = (16.0 + 8.0) * kEps * c.norm;
     for (int i = 0; i < 4; ++i) {
@@ -101,11 +108,11 @@ TEST(PositivePart, MatchesTheSpectralDefinitionForTwoByTwo) {
 TEST(PositivePart, MatchesTheSpectralDefinitionForFourByFour) {
   std::mt19937_64 rng(4444);
   for (int trial = 0; trial < 5000; ++trial) {
-    const Case c = RandomCase(rng, 4, trial % 7);
+    const Case c = RandomCase(rng, 4, trial % 9);
     const Mat4 p = PositivePart(c.h, 4);
     const double tol = 2e-8 * c.norm + (32.0 + 64.0) * kEps * c.norm;
     EXPECT_LE((p - c.expected).cwiseAbs().maxCoeff(), tol)
-        << "trial " << trial << " kind " << trial % 7;
+        << "trial " << trial << " kind " << trial % 9;
   }
 }
 
