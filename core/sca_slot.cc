@@ -59,6 +59,11 @@ double ScaSlot::Objective(const UavPair& q, Vec4* J_f_x, Mat4* H_f_x) const {
   } else {
     f = ev_.CrbHessian(q, &j, &h, plan_.free);  // a held UAV's blocks are not needed
   }
+  if (block_[0] == 0 && block_[1] == 1) {  // both UAVs free: x's blocks are q's
+    if (J_f_x != nullptr) *J_f_x = j * scale_;
+    if (H_f_x != nullptr) *H_f_x = h * (scale_ * scale_);
+    return f;
+  }
   if (J_f_x != nullptr) J_f_x->setZero();
   if (H_f_x != nullptr) H_f_x->setZero();
   for (int m = 0; m < 2; ++m) {
