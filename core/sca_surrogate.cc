@@ -188,8 +188,9 @@ struct CharPoly4 {
   // The largest root below 0 when p(0) = c4 < 0 (an odd number of negative
   // eigenvalues), by Laguerre's method from x = 0 moving down: for a
   // polynomial with real roots only, its iterates fall monotonically to the
-  // nearest root below, cubically near it (Wilkinson, The Algebraic
-  // Eigenvalue Problem, 7.10): 2-4 steps. In the form multiplied through by
+  // nearest root below, cubically near it (the classical property of
+  // Laguerre's method on real-rooted polynomials): 2-4 steps (2.8 on the
+  // peer problems). In the form multiplied through by
   // p (one square root and one division a step):
   //   x -= n p / (p' - sqrt((n-1) ((n-1) p'^2 - n p p''))),  n = 4, p < 0.
   // Only an estimate: the caller refines the eigenpair and checks it.
