@@ -130,23 +130,9 @@ template <int N>
 Vec4 UnconstrainedMinimizerN(const ConvexSubproblem& p) {
   double l[kScaMaxVars][kScaMaxVars];
   if (!CholeskyLower(p.b, N, l)) return Vec4::Constant(std::numeric_limits<double>::quiet_NaN());
-  double z[kScaMaxVars];
-#pragma GCC unroll 4
-  for (int j = 0; j < N; ++j) {  // forward substitution L z = -g
-    double v = -p.g[j];
-#pragma GCC unroll 4
-    for (int k = 0; k < j; ++k) v -= l[j][k] * z[k];
-    z[j] = v / l[j][j];
-  }
+  const Vec4 d = CholeskySolve<N>(l, -p.g);
   Vec4 x = p.x_k;
-#pragma GCC unroll 4
-  for (int i = N - 1; i >= 0; --i) {  // back substitution L^T d = z
-    double v = z[i];
-#pragma GCC unroll 4
-    for (int k = i + 1; k < N; ++k) v -= l[k][i] * z[k];
-    z[i] = v / l[i][i];
-    x[i] += z[i];
-  }
+  for (int i = 0; i < N; ++i) x[i] += d[i];
   return x;
 }
 
@@ -214,7 +200,7 @@ bool SingleDiscSolution(const ConvexSubproblem& p, int j, KktVector* v) {
   return v->allFinite();
 }
 
-// s_j(x) of ConvexSubproblem::Slack, the value only.
+// s_j(x), the value only (ConvexSubproblem::Slack adds its derivatives).
 double SlackValue(const ConvexSubproblem& p, int j, const Vec4& x) {
   if (j < p.num_discs) {
     const ScaledDisc& d = p.discs[j];
@@ -256,20 +242,7 @@ bool DiscPairSolution(const ConvexSubproblem& p, int j0, int j1, const Vec2& mu_
     k.diagonal() += m_diag;
     double l[kScaMaxVars][kScaMaxVars];
     if (!CholeskyLower(k, 4, l)) return false;
-    auto solve = [&l](const Vec4& r) {  // (B + M)^-1 r by the two triangular solves
-      double z[4];
-      for (int i = 0; i < 4; ++i) {
-        double t = r[i];
-        for (int q = 0; q < i; ++q) t -= l[i][q] * z[q];
-        z[i] = t / l[i][i];
-      }
-      for (int i = 3; i >= 0; --i) {
-        double t = z[i];
-        for (int q = i + 1; q < 4; ++q) t -= l[q][i] * z[q];
-        z[i] = t / l[i][i];
-      }
-      return Vec4(z[0], z[1], z[2], z[3]);
-    };
+    auto solve = [&l](const Vec4& r) { return CholeskySolve<4>(l, r); };  // (B + M)^-1 r
     x = solve(rhs0 + m_diag.cwiseProduct(center));
     Vec2 phi;
     Mat2 jac;
@@ -443,13 +416,12 @@ double ConvexSubproblem::Slack(int j, const Vec4& x, Vec4* grad, double* curvatu
     grad->segment<2>(2 * d.block) = -e / d.radius;
     *curvature = 1.0 / d.radius;
     *block = d.block;
-    return (d.radius * d.radius - e.squaredNorm()) / (2.0 * d.radius);
+    return SlackValue(*this, j, x);
   }
-  const ScaledHalfplane& h = halfplanes[j - num_discs];
-  *grad = h.a;
+  *grad = halfplanes[j - num_discs].a;
   *curvature = 0.0;
   *block = -1;
-  return h.a.dot(x) - h.b;
+  return SlackValue(*this, j, x);
 }
 
 namespace {
