@@ -57,6 +57,11 @@ class ChannelModel {
   double altitude1_m() const { return altitude1_m_; }
   int num_tx_antennas() const { return num_tx_antennas_; }
   double path_loss_exponent() const { return alpha_; }
+  LosAngle los_angle() const { return los_angle_; }
+  // True when the gain falls at least as fast as d1^-alpha, Gain(a) / Gain(b)
+  // >= (b / a)^alpha for H1 <= a <= b: with los_angle = elevation the LoS
+  // probability P decreases in d1 and eps_NLoS <= 1, so beta_d does too.
+  bool DecaysAtLeastAsPowerLaw() const { return los_angle_ == LosAngle::kElevation; }
 
   // Same constants (the gain and SNR are then the same functions).
   bool operator==(const ChannelModel&) const = default;

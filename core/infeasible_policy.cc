@@ -45,6 +45,34 @@ double RelaxedNorm(double best, double eps, double margin_db) {
   return best > eps ? eps + (best - eps) * factor : best * factor;
 }
 
+// 10^(margin_db / (10 alpha)), memoized as AmplitudeFactor is.
+double DistanceFactor(double margin_db, double alpha) {
+  thread_local double last_margin_db = 0.0, last_alpha = 1.0, last_factor = 1.0;
+  if (!(margin_db == last_margin_db && alpha == last_alpha)) {
+    last_factor = std::pow(10.0, margin_db / (10.0 * alpha));
+    last_margin_db = margin_db;
+    last_alpha = alpha;
+  }
+  return last_factor;
+}
+
+// True when UAV-1's best reachable distance r_best certainly keeps margin_db
+// to spare, decided without the gain there: with a gain falling at least as
+// d^-alpha (ChannelModel::DecaysAtLeastAsPowerLaw) and Gain(d_max) >=
+// (eps + sqrt(t))^2 at the disc's boundary, d_max >= d_best 10^(margin_db /
+// (10 alpha)) gives Gain(d_best) >= (eps + sqrt(t))^2 10^(margin_db / 10),
+// so |h_hat|_best >= required / f (f = 10^(-margin_db / 20)) and Relaxed's
+// eps + (|h_hat|_best - eps) f >= required: the exact test's answer. The
+// factor 1 + 1e-9 covers the rounding of the computed gains.
+bool MarginCertain(const SlotEvaluator& ev, double r_best, double margin_db) {
+  const ChannelModel& ch = ev.channel();
+  if (!ev.disc().is_disc || !ch.DecaysAtLeastAsPowerLaw()) return false;
+  const double h1 = ch.altitude1_m();
+  const double d_best = std::sqrt(r_best * r_best + h1 * h1);  // as ChannelNorm
+  return ev.disc().d_max_m >=
+         d_best * DistanceFactor(margin_db, ch.path_loss_exponent()) * (1.0 + 1e-9);
+}
+
 // relaxed_threshold enforces min(gamma_c, Gamma_best - margin_db), Gamma_best
 // the best worst-case SNR UAV-1 can reach this slot: relaxed where the robust
 // constraint is out of reach (UAV-1 held), and also where it can be met only
@@ -63,6 +91,7 @@ std::optional<SlotProblem> Relaxed(const Scenario& s, const SlotEvaluator& ev, c
   if (!plan.enforce_snr) return std::nullopt;
   const double r_best = std::isnan(plan.best_snr_distance_m) ? BestReachableDistance_m(ev)
                                                              : plan.best_snr_distance_m;
+  if (MarginCertain(ev, r_best, margin_db)) return std::nullopt;  // no gain to evaluate
   const double a = RelaxedNorm(ev.ChannelNorm(r_best), eps, margin_db);
   if (!(a < ev.required_channel_norm())) return std::nullopt;  // margin_db to spare
   return WithRequiredNorm(s, ev.problem(), a);

@@ -116,7 +116,10 @@ SlotPlan LeastViolationPlan(const SlotEvaluator& ev) {
   plan.free = {free1, free2};
   plan.fixed = prob.previous;
   plan.enforce_separation = dmin > 0.0;
-  plan.enforce_snr = ev.snr_on() && free1;
+  // A disc truncated beyond UAV-1's reach (SnrDiscExtent::kWithinReach):
+  // the constraint holds wherever UAV-1 can be, so there is no SNR choice
+  // to make, as with gamma_c off.
+  plan.enforce_snr = ev.snr_on() && free1 && !ev.disc().truncated;
   const Vec2 p1 = prob.previous.q1, p2 = prob.previous.q2;
   const Vec2 apart = UnitOr(p1 - p2, Vec2(1.0, 0.0));
   // (1) Separation alone cannot be met: fly apart.

@@ -102,8 +102,9 @@ class GainInverseTable {
     const double h1 = channel.altitude1_m();
     for (int i = 0; i < kNodes; ++i) {
       x_[i] = std::log(h1) + i * kStep;
+      d_[i] = i == 0 ? h1 : std::exp(x_[i]);
       double slope = 0.0;
-      const double gain = channel.GainAndLogSlope(i == 0 ? h1 : std::exp(x_[i]), &slope);
+      const double gain = channel.GainAndLogSlope(d_[i], &slope);
       log_gain_[i] = std::log(gain);
       dx_dy_[i] = 1.0 / slope;
       if (i == 0) gain_h1_ = gain;
@@ -112,22 +113,32 @@ class GainInverseTable {
   const ChannelModel& channel() const { return channel_; }
   double gain_h1() const { return gain_h1_; }
 
-  // A first trial distance for the boundary Gain(d) = required > 0, given
-  // Gain(H1) >= required: interpolated inside the table, beyond it the power
-  // law from the last node (an upper bound: beta_d decreases).
-  double Start(double required) const {
-    const double y = std::log(required);
-    if (!(y > log_gain_[kNodes - 1])) {
-      return std::exp(x_[kNodes - 1] + (log_gain_[kNodes - 1] - y) /
-                                           channel_.path_loss_exponent());
-    }
-    // The node pair log_gain_[lo] >= y > log_gain_[lo + 1] (log_gain_[0] >= y
-    // is given, log_gain_ decreases): the largest such lo, by halving steps
-    // (kNodes a power of two; a conditional add each, no branch to mispredict).
+  // The node pair bracketing ln Gain = y: the largest lo with log_gain_[lo]
+  // >= y (log_gain_[0] >= y is given, log_gain_ decreases), so Gain(d_i) >=
+  // e^y for every node i <= lo; kNodes - 1 when y is beyond the table.
+  int NodeBelow(double y) const {
+    if (!(y > log_gain_[kNodes - 1])) return kNodes - 1;
+    // By halving steps (kNodes a power of two; a conditional add each, no
+    // branch to mispredict).
     static_assert((kNodes & (kNodes - 1)) == 0, "kNodes must be a power of two");
     int lo = 0;
     for (int step = kNodes / 2; step > 0; step /= 2) {
       lo += log_gain_[lo + step] >= y ? step : 0;
+    }
+    return lo;
+  }
+  // The distance of node i [m] and its exact Gain's logarithm.
+  double node_d(int i) const { return d_[i]; }
+  double node_log_gain(int i) const { return log_gain_[i]; }
+
+  // A first trial distance for the boundary Gain(d) = e^y, y = ln required,
+  // given Gain(H1) >= required and lo = NodeBelow(y): interpolated inside
+  // the table, beyond it the power law from the last node (an upper bound:
+  // beta_d decreases).
+  double Start(double y, int lo) const {
+    if (lo == kNodes - 1) {
+      return std::exp(x_[kNodes - 1] + (log_gain_[kNodes - 1] - y) /
+                                           channel_.path_loss_exponent());
     }
     const int hi = lo + 1;
     const double dy = log_gain_[hi] - log_gain_[lo];
@@ -142,6 +153,7 @@ class GainInverseTable {
   ChannelModel channel_;
   double gain_h1_ = 0.0;
   double x_[kNodes];
+  double d_[kNodes];  // e^x_i (node 0: H1 itself), where log_gain_ was evaluated
   double log_gain_[kNodes];
   double dx_dy_[kNodes];
 };
@@ -243,8 +255,25 @@ LmiResult RobustSnrLmi(const CVec& h_hat, double eps, const SnrRequirement& req,
   return res;
 }
 
-RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
-                             double eps, const SnrRequirement& req) {
+namespace {
+
+// Whether Gain(d) >= required for a strictly decreasing gain, given node =
+// NodeBelow(ln required): decided by the table's nodes where d lies clear of
+// the bracketing pair (Gain(d_node) >= required > Gain(d_node+1); a 1e-12
+// relative margin in d covers the rounding of the computed gains), else by
+// the exact Gain (the one evaluation this costs at most).
+bool GainMeets(const GainInverseTable& table, int node, double d, double required) {
+  if (d <= table.node_d(node) * (1.0 - 1e-12)) return true;
+  if (node < GainInverseTable::kNodes - 1 && d >= table.node_d(node + 1) * (1.0 + 1e-12)) {
+    return false;
+  }
+  return table.channel().Gain(d) >= required;
+}
+
+// ComputeRobustDisc; with r_reach_m >= 0 (ComputeRobustDiscWithin) the disc
+// truncated at r_reach_m (1 + kReachMargin) when the constraint holds there.
+RobustDisc RobustDiscOf(const ChannelModel& channel, LosAngle los_angle, double eps,
+                        const SnrRequirement& req, double r_reach_m) {
   RobustDisc disc;
   const double a = eps + std::sqrt(req.RequiredWorstGain());
   disc.required_gain = a * a;
@@ -269,8 +298,19 @@ RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
       disc.reachable = false;
       return disc;
     }
-    disc.d_max_m =
-        MonotoneGainBoundary(channel, disc.required_gain, h1, table.Start(disc.required_gain));
+    const double y = std::log(disc.required_gain);
+    const int node = table.NodeBelow(y);
+    if (r_reach_m >= 0.0) {
+      const double r_t = r_reach_m * (1.0 + kReachMargin);
+      const double d_t = std::sqrt(r_t * r_t + h1 * h1);
+      if (GainMeets(table, node, d_t, disc.required_gain)) {
+        disc.truncated = true;
+        disc.r_max_m = r_t;
+        disc.d_max_m = d_t;
+        return disc;
+      }
+    }
+    disc.d_max_m = MonotoneGainBoundary(channel, disc.required_gain, h1, table.Start(y, node));
     disc.r_max_m = std::isfinite(disc.d_max_m) ? r_of_d(disc.d_max_m) : inf;
     return disc;
   }
@@ -304,6 +344,18 @@ RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
   }
   disc.r_max_m = r_of_d(disc.d_max_m);
   return disc;
+}
+
+}  // namespace
+
+RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
+                             double eps, const SnrRequirement& req) {
+  return RobustDiscOf(channel, los_angle, eps, req, -1.0);
+}
+
+RobustDisc ComputeRobustDiscWithin(const ChannelModel& channel, LosAngle los_angle,
+                                   double eps, const SnrRequirement& req, double r_reach_m) {
+  return RobustDiscOf(channel, los_angle, eps, req, std::max(r_reach_m, 0.0));
 }
 
 }  // namespace bisac

@@ -65,7 +65,14 @@ struct RobustDisc {
   bool reachable = true;
   double r_max_m = 0.0;  // largest feasible horizontal distance [m]; +inf if unbounded
   double d_max_m = 0.0;  // the slant range at r_max_m [m]
+  // ComputeRobustDiscWithin only: the constraint holds out to r_max_m, which
+  // is then not the set's boundary but a truncation beyond UAV-1's reach.
+  bool truncated = false;
 };
+
+// The truncation's margin beyond the reach (ComputeRobustDiscWithin): a point
+// meeting its mobility disc to any tolerance below it lies inside r_max_m.
+inline constexpr double kReachMargin = 1e-6;
 
 // Computes the feasible distances for channel error bound eps. With
 // los_angle = elevation the gain is strictly decreasing in d and r_max is
@@ -76,6 +83,17 @@ struct RobustDisc {
 // by the same root finder, and is_disc says whether every grid point below it is feasible.
 RobustDisc ComputeRobustDisc(const ChannelModel& channel, LosAngle los_angle,
                              double eps, const SnrRequirement& req);
+
+// ComputeRobustDisc for a slot in which UAV-1 cannot be farther than
+// r_reach_m [m] from the predicted target (|p1 - u_hat| + Vmax dT; held:
+// |p1 - u_hat|). With los_angle = elevation, when the constraint holds at
+// r_t = r_reach_m (1 + kReachMargin), so at every reachable distance, the
+// boundary is not located: the result is the disc truncated at r_t
+// (truncated = true, r_max_m = r_t, d_max_m its slant range), decided by the
+// inverse table's nodes or one exact Gain. Otherwise, and with any other
+// los_angle, the same disc as ComputeRobustDisc, bit-identical.
+RobustDisc ComputeRobustDiscWithin(const ChannelModel& channel, LosAngle los_angle,
+                                   double eps, const SnrRequirement& req, double r_reach_m);
 
 }  // namespace bisac
 

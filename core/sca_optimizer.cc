@@ -521,13 +521,14 @@ UavPair ScaOptimizer::SolveImpl(const SlotProblem& problem, ScaSummary* sum) con
     sum->input_error = "invalid input: " + (options_valid_ ? why : options_why_);
     return SafePrevious(problem);
   }
-  const SlotEvaluator ev(model_, problem);
+  // The SNR disc's boundary only where UAV-1 can reach it (slot_problem.h).
+  const SlotEvaluator ev(model_, problem, SnrDiscExtent::kWithinReach);
   // The SCA enforces the policy's constraints; the result is judged (and
   // flagged) against the original ones in Finish.
   SlotPlan plan = LeastViolationPlan(ev);
   std::optional<SlotEvaluator> relaxed;
   if (auto p = RelaxedSnrProblem(scenario_, ev, plan, options_.infeasible)) {
-    relaxed.emplace(model_, *p);
+    relaxed.emplace(model_, *p, SnrDiscExtent::kWithinReach);
     plan = LeastViolationPlan(*relaxed);
   }
   const ScaSlot slot(relaxed ? *relaxed : ev, plan, &model_.crb());

@@ -132,7 +132,8 @@ SlotModel::SlotModel(const Scenario& scenario)
 SlotEvaluator::SlotEvaluator(const Scenario& scenario, const SlotProblem& problem)
     : SlotEvaluator(SlotModel(scenario), problem) {}
 
-SlotEvaluator::SlotEvaluator(const SlotModel& model, const SlotProblem& problem)
+SlotEvaluator::SlotEvaluator(const SlotModel& model, const SlotProblem& problem,
+                             SnrDiscExtent extent)
     : problem_(problem), crb_(model.crb()), channel_(model.channel()) {
   snr_on_ = problem.snr_threshold_db.has_value();
   if (!snr_on_) {
@@ -143,7 +144,14 @@ SlotEvaluator::SlotEvaluator(const SlotModel& model, const SlotProblem& problem)
     return;
   }
   req_ = model.Requirement(*problem.snr_threshold_db);
-  disc_ = ComputeRobustDisc(channel_, model.los_angle(), problem.eps, req_);
+  if (extent == SnrDiscExtent::kWithinReach) {
+    // UAV-1's farthest distance to u_hat this slot (SPEC section 5, eq. 23c).
+    const double reach_m = (problem.previous.q1 - problem.u_hat).norm() +
+                           (problem.move_uav1 ? problem.max_step_m : 0.0);
+    disc_ = ComputeRobustDiscWithin(channel_, model.los_angle(), problem.eps, req_, reach_m);
+  } else {
+    disc_ = ComputeRobustDisc(channel_, model.los_angle(), problem.eps, req_);
+  }
   required_norm_ = problem.eps + std::sqrt(req_.RequiredWorstGain());
   if (disc_.is_disc) {
     if (disc_.reachable) {

@@ -106,18 +106,36 @@ class SlotModel {
   SnrRequirement scenario_req_;                // at it (when on)
 };
 
+// How far a SlotEvaluator locates the boundary of the robust-SNR disc.
+enum class SnrDiscExtent {
+  kFull,         // always (ComputeRobustDisc)
+  // Only where UAV-1 can reach it this slot (ComputeRobustDiscWithin): where
+  // the constraint holds at every distance UAV-1 can reach, the disc is
+  // truncated just beyond that reach (disc().truncated). ScaOptimizer's own
+  // evaluators: at most one gain evaluation instead of the boundary's ~3.
+  kWithinReach,
+};
+
 // Evaluates the original constraints and the CRB objective of one slot
 // problem (eq. 23a-d at u_hat, eq. 24-27). Construct once per slot: it
 // computes the robust-SNR disc (ComputeRobustDisc) and, when the feasible set
 // is not a disc, the feasible intervals of the horizontal distance.
+//
+// With SnrDiscExtent::kWithinReach and a truncated disc, every result below
+// is that of the truncated disc: exact at every position UAV-1 can take this
+// slot (within its mobility disc, to 1e-6 relative beyond it), where the
+// constraint holds; beyond that reach (a point violating mobility) snr_m is
+// measured to the truncation, an overstatement.
 class SlotEvaluator {
  public:
   SlotEvaluator(const Scenario& scenario, const SlotProblem& problem);
   // The same evaluator (bit-identical in every result) from the scenario's
-  // shared constants: what ScaOptimizer builds at every slot.
-  SlotEvaluator(const SlotModel& model, const SlotProblem& problem);
+  // shared constants: what ScaOptimizer builds at every slot (with kWithinReach).
+  SlotEvaluator(const SlotModel& model, const SlotProblem& problem,
+                SnrDiscExtent extent = SnrDiscExtent::kFull);
 
   const SlotProblem& problem() const { return problem_; }
+  const ChannelModel& channel() const { return channel_; }
 
   // The slot objective trace((A + P(u_hat; q))^-1) [m^2], A the problem's
   // prior_information (SPEC section 5, "Objective"; A = 0: CRB(u_hat; q1, q2),

@@ -5,7 +5,9 @@
 // worst-case SNR = Pt (|h_hat| - eps)^2 / sigma_c^2, not SlotEvaluator.
 #include "core/infeasible_policy.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,7 @@
 
 #include "core/channel.h"
 #include "core/episode.h"
+#include "core/least_violation_plan.h"
 #include "core/sca_optimizer.h"
 #include "core/scenario.h"
 #include "core/slot_problem.h"
@@ -187,6 +190,64 @@ TEST(InfeasiblePolicy, RelaxedThresholdRelaxesSlotsMetWithLessThanItsMargin) {
   EXPECT_GE(worst, 40.0 - 0.5 - 1e-6);  // Gamma_best - 1 dB = gamma_c - 0.5 dB
   EXPECT_GT(r_rt, r_lv + 1.0);          // the 0.5 dB buys metres of geometry
   EXPECT_LT(rt.crb_m2, lv.crb_m2);
+}
+
+// relaxed_threshold relaxes a feasible slot exactly where the best reachable
+// worst-case SNR keeps less than its margin (1 dB) over gamma_c: random slots
+// with UAV-1 0-60 m from u_hat (Vmax dT = 10 m, UAV-2 far), gamma_c 25-40 dB
+// and eps set so that the best reachable distance max(0, |p1 - u_hat| - 10)
+// has 0.01-6 dB to spare (SPEC section 4's closed form, from the gain here).
+// Many are decided without the gain at that distance (the disc's boundary
+// d_max >= d_best 10^(margin / (10 alpha)): the gain falls at least as
+// d^-alpha), the rest by it: both must agree with first principles. Halving
+// the distance factor's exponent fails 19 slots of the power-law scenario.
+TEST(InfeasiblePolicy, RelaxedThresholdRelaxesExactlyWhereTheBestSnrKeepsLessThanItsMargin) {
+  // The default scenario (infeasible_margin_db = 1, alpha = 2.76), where the
+  // LoS probability makes the gain fall much faster than d^-alpha, and
+  // eps_NLoS = 1, a pure power law, where the bound is tight.
+  for (double nlos : {0.2, 1.0}) {
+    SCOPED_TRACE("nlos_factor " + std::to_string(nlos));
+    Scenario s;
+    s.nlos_factor = nlos;
+    const SlotModel model(s);
+    const ChannelModel ch(s);
+    const InfeasiblePolicyOptions options = ScaOptions::FromScenario(s).infeasible;
+    std::mt19937_64 rng(99);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    int relaxed = 0, by_bound = 0, by_gain_kept = 0;
+    for (int i = 0; i < 1500; ++i) {
+      SlotProblem p;
+      p.u_hat = Vec2(0.0, 0.0);
+      const double dist0 = 60.0 * u01(rng), phi = 2.0 * M_PI * u01(rng);
+      p.previous = {dist0 * Vec2(std::cos(phi), std::sin(phi)), Vec2(1000.0, 1000.0)};
+      p.max_step_m = 10.0;
+      p.min_separation_m = 40.0;
+      const double gamma_db = 25.0 + 15.0 * u01(rng), spare_db = 0.01 + 5.99 * u01(rng);
+      p.snr_threshold_db = gamma_db;
+      const double sqrt_t = std::sqrt(DbToLinear(gamma_db) * ch.comm_noise_w() / ch.tx_power_w());
+      const double r_best = std::max(0.0, dist0 - p.max_step_m);
+      p.eps = NormAt(s, r_best) - sqrt_t * std::pow(10.0, spare_db / 20.0);
+      if (!(p.eps >= 0.0)) continue;
+      const double best_db = WorstCaseSnrDb(s, r_best, p.eps);
+      if (std::abs(best_db - gamma_db - options.margin_db) < 1e-9) continue;  // a tie
+      const SlotEvaluator ev(model, p);
+      const SlotPlan plan = LeastViolationPlan(ev);
+      ASSERT_TRUE(plan.enforce_snr) << "slot " << i;
+      const bool expect_relaxed = best_db < gamma_db + options.margin_db;
+      const bool got = RelaxedSnrProblem(s, ev, plan, options).has_value();
+      EXPECT_EQ(got, expect_relaxed) << "slot " << i << ": " << best_db - gamma_db << " dB spare";
+      const double h1 = s.altitude1_m, d_best = std::sqrt(r_best * r_best + h1 * h1);
+      const double factor = std::pow(10.0, options.margin_db / (10.0 * s.path_loss_exponent));
+      const bool bound = ev.disc().d_max_m >= d_best * factor * (1.0 + 1e-9);
+      relaxed += expect_relaxed;
+      by_bound += bound;
+      by_gain_kept += !bound && !expect_relaxed;
+    }
+    // Drawn: 215 / 377 / 635 of 1227 (eps_NLoS 0.2), 233 / 719 / 390 (1).
+    EXPECT_GE(relaxed, 150);
+    EXPECT_GE(by_bound, 250);
+    EXPECT_GE(by_gain_kept, 250);
+  }
 }
 
 // Continuity across the boundary: UAV-1's distance from u_hat under

@@ -265,6 +265,76 @@ TEST(RobustSnrDisc, NewtonBoundaryMatchesBisectionOnRandomScenarios) {
   EXPECT_GE(unreachable, 300);
 }
 
+TEST(RobustSnrDisc, WithinReachTruncatesExactlyWhereTheWholeReachMeetsTheConstraint) {
+  // ComputeRobustDiscWithin (the optimizer's disc) against ComputeRobustDisc
+  // and the exact gain: truncated <=> Gain(d_t) >= required at the
+  // truncation r_t = r_reach (1 + kReachMargin), d_t = sqrt(r_t^2 + H1^2)
+  // (the gain decreases: then every reachable distance meets it); truncated,
+  // r_max = r_t (the set's true boundary lies beyond, to its 1e-13 bracket);
+  // otherwise every field bit-identical to the full disc. The reaches are
+  // drawn around the full disc's radius, a third of them within 1e-6
+  // relative of it (inside the inverse table's node bracket, where the exact
+  // gain decides); random scenarios and requirements as above.
+  std::mt19937_64 rng(777);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  int truncated = 0, full = 0, near_truncated = 0, near_full = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Scenario s = RandomChannelScenario(rng);
+    const ChannelModel ch(s);
+    const SnrRequirement req = MakeSnrRequirement(ch, -20.0 + 80.0 * u01(rng));
+    const double eps = 3.0 * std::sqrt(req.RequiredWorstGain()) * u01(rng);
+    const RobustDisc disc = ComputeRobustDisc(ch, LosAngle::kElevation, eps, req);
+    const bool near = trial % 3 == 0;
+    const double scale = std::isfinite(disc.r_max_m) && disc.r_max_m > 0.0 ? disc.r_max_m : 50.0;
+    const double r_reach = near ? scale * (1.0 + 2e-6 * (u01(rng) - 0.5)) - kReachMargin * scale
+                                : scale * (0.3 + 1.4 * u01(rng));
+    const RobustDisc within =
+        ComputeRobustDiscWithin(ch, LosAngle::kElevation, eps, req, r_reach);
+    const double h1 = s.altitude1_m;
+    const double r_t = r_reach * (1.0 + kReachMargin);
+    const double d_t = std::sqrt(r_t * r_t + h1 * h1);
+    const bool holds = disc.reachable && ch.Gain(d_t) >= disc.required_gain;
+    ASSERT_EQ(within.truncated, holds)
+        << "trial " << trial << " r_reach " << r_reach << " r_max " << disc.r_max_m;
+    EXPECT_EQ(within.required_gain, disc.required_gain);
+    EXPECT_EQ(within.reachable, disc.reachable);
+    EXPECT_TRUE(within.is_disc);
+    if (within.truncated) {
+      EXPECT_EQ(within.r_max_m, r_t);
+      EXPECT_EQ(within.d_max_m, d_t);
+      EXPECT_GE(disc.d_max_m, d_t * (1.0 - 2e-13)) << "trial " << trial;
+      ++(near ? near_truncated : truncated);
+    } else {
+      EXPECT_EQ(within.r_max_m, disc.r_max_m) << "trial " << trial;
+      EXPECT_EQ(within.d_max_m, disc.d_max_m) << "trial " << trial;
+      if (disc.reachable) ++(near ? near_full : full);
+    }
+  }
+  EXPECT_GE(truncated, 300);
+  EXPECT_GE(full, 300);
+  EXPECT_GE(near_truncated, 100);
+  EXPECT_GE(near_full, 100);
+}
+
+TEST(RobustSnrDisc, WithinReachLeavesTheLetterConventionWhole) {
+  // Not a decreasing gain (los_angle = letter): never truncated, the disc of
+  // ComputeRobustDisc whatever the reach.
+  const Scenario s;
+  const ChannelModel ch(s);
+  for (double gamma_db : {10.0, 25.0, 40.0}) {
+    const SnrRequirement req = MakeSnrRequirement(ch, gamma_db);
+    const RobustDisc disc = ComputeRobustDisc(ch, LosAngle::kLetter, 0.0, req);
+    for (double r_reach : {0.0, 5.0, 50.0, 500.0}) {
+      const RobustDisc within = ComputeRobustDiscWithin(ch, LosAngle::kLetter, 0.0, req, r_reach);
+      EXPECT_FALSE(within.truncated);
+      EXPECT_EQ(within.is_disc, disc.is_disc);
+      EXPECT_EQ(within.reachable, disc.reachable);
+      EXPECT_EQ(within.r_max_m, disc.r_max_m);
+      EXPECT_EQ(within.d_max_m, disc.d_max_m);
+    }
+  }
+}
+
 TEST(RobustSnrDisc, LetterConventionIsDiscConsistentWithAScan) {
   // With los_angle = letter, beta_d rises with d (the angle from the vertical
   // grows, P rises from 0.0024 overhead towards 1), so the gain need not be

@@ -239,5 +239,60 @@ TEST(LeastViolationPlan, BestSnrDistanceIsTheBestReachableDistance) {
   EXPECT_GT(enforced, 300);
 }
 
+TEST(SlotEvaluator, WithinReachAgreesWithTheFullDiscWhereverUavOneCanBe) {
+  // SnrDiscExtent::kWithinReach (the optimizer's evaluators) against the
+  // full disc: at random points of UAV-1's mobility disc (to the contract's
+  // 1e-9 beyond it) the same feasibility and the same SNR violation and test;
+  // the disc is truncated exactly when the full disc contains the reach
+  // |p1 - u_hat| + Vmax dT (held UAV-1: + 0), to within the full disc's 1e-13
+  // bracket; and the plan then has no SNR constraint to enforce, where the
+  // full disc's plan enforces one that cannot bind.
+  Rng rng(23);
+  int truncated = 0, whole = 0;
+  for (const Scenario& s : Scenarios()) {
+    const SlotModel model(s);
+    const int n = s.los_angle == LosAngle::kLetter ? 100 : 2000;
+    for (int i = 0; i < n; ++i) {
+      SlotProblem p = RandomProblem(s, &rng);
+      p.move_uav1 = rng.Coin(0.9);
+      if (rng.Coin(0.5)) {  // UAV-1 near the disc's edge, where both cases occur
+        p.previous.q1 = p.u_hat + rng.Point(60.0);
+      }
+      const SlotEvaluator full(model, p), within(model, p, SnrDiscExtent::kWithinReach);
+      if (!full.snr_on()) continue;
+      const double reach = (p.previous.q1 - p.u_hat).norm() + (p.move_uav1 ? p.max_step_m : 0.0);
+      if (within.disc().truncated) {
+        ++truncated;
+        EXPECT_TRUE(full.disc().is_disc && full.disc().reachable);
+        EXPECT_GE(full.disc().r_max_m, reach * (1.0 - 1e-12));
+        EXPECT_FALSE(LeastViolationPlan(within).enforce_snr);
+        EXPECT_FALSE(LeastViolationPlan(full).snr_held);
+      } else {
+        ++whole;
+        EXPECT_EQ(within.disc().r_max_m, full.disc().r_max_m);
+        if (s.los_angle == LosAngle::kElevation && full.disc().reachable) {
+          EXPECT_LT(full.disc().r_max_m, reach * (1.0 + 1e-6) * (1.0 + 1e-12));
+        }
+      }
+      const double step = p.move_uav1 ? p.max_step_m * (1.0 + 1e-9) : 0.0;
+      for (int k = 0; k < 8; ++k) {
+        // Uniform over the disc; the first on its edge, the farthest from u_hat.
+        const double r = k == 0 ? step : step * std::sqrt(rng.Uniform(0.0, 1.0));
+        const double phi = rng.Uniform(0.0, 2.0 * M_PI);
+        const Vec2 dir = k == 0 ? UnitOr(p.previous.q1 - p.u_hat, Vec2(1.0, 0.0))
+                                : Vec2(std::cos(phi), std::sin(phi));
+        const UavPair q{p.previous.q1 + r * dir, p.previous.q2 + rng.Point(10.0)};
+        EXPECT_EQ(within.IsFeasible(q), full.IsFeasible(q)) << "problem " << i;
+        const SlotViolations vw = within.ViolationsWithoutMargin(q);
+        const SlotViolations vf = full.ViolationsWithoutMargin(q);
+        EXPECT_EQ(vw.snr_m, vf.snr_m) << "problem " << i;
+        EXPECT_EQ(vw.snr_met, vf.snr_met) << "problem " << i;
+      }
+    }
+  }
+  EXPECT_GE(truncated, 300);
+  EXPECT_GE(whole, 300);
+}
+
 }  // namespace
 }  // namespace bisac
