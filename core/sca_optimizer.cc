@@ -28,7 +28,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -428,7 +427,6 @@ UavPair ScaOptimizer::Solve(const SlotProblem& problem, ScaSummary* summary) con
     history.clear();
     sum->crb_history_m2 = std::move(history);
   }
-  const auto t0 = std::chrono::steady_clock::now();
   UavPair result = SafePrevious(problem);
   try {
     result = SolveImpl(problem, sum);
@@ -443,9 +441,6 @@ UavPair ScaOptimizer::Solve(const SlotProblem& problem, ScaSummary* summary) con
     sum->input_error = "internal error: unknown exception";
     result = SafePrevious(problem);
   }
-  sum->solve_time_us = std::chrono::duration<double, std::micro>(
-                           std::chrono::steady_clock::now() - t0)
-                           .count();
   return result;
 }
 

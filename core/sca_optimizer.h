@@ -71,7 +71,9 @@ struct ScaSummary {
   bool feasible = true;                 // the returned point meets all constraints
   SlotConstraint unmet = SlotConstraint::kNone;  // the one not met, if infeasible
   double max_violation_m = 0.0;         // of the original constraints at the result
-  double solve_time_us = 0.0;           // wall time of Solve
+  // (No wall time: Solve reads no clock, two reads being ~5 % of a one-UAV
+  // slot; a caller that records it times the call, as ScaPlanner does for
+  // the episode trace's solve_us.)
   // One line for logs, formatted from the fields of this summary when asked
   // (Solve does not pay for it at every slot), e.g. "sca proximal: converged
   // after 3 iterations, CRB 1.234568e+01 -> 9.876543e+00 m^2"; with

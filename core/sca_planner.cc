@@ -1,5 +1,7 @@
 #include "core/sca_planner.h"
 
+#include <chrono>
+
 namespace bisac {
 
 ScaPlanner::ScaPlanner(const Scenario& scenario, const ScaPlannerOptions& options)
@@ -10,13 +12,17 @@ UavPair ScaPlanner::Start(const Scenario& s) const {
 }
 
 UavPair ScaPlanner::Plan(const PlannerContext& context, PlannerSummary* summary) const {
+  // The wall time of the whole slot solve, set-up included (the episode
+  // trace's solve_us; ScaOptimizer::Solve reads no clock itself).
+  const auto t0 = std::chrono::steady_clock::now();
   ScaSummary sca;
   const UavPair q = optimizer_.Solve(MakeSlotProblem(context, options_.move_uav2), &sca);
+  summary->solve_time_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   summary->iterations = sca.iterations;
   summary->feasible = sca.feasible;
   summary->unmet = sca.unmet;
   summary->max_violation_m = sca.max_violation_m;
-  summary->solve_time_us = sca.solve_time_us;
   summary->crb_history_m2 = std::move(sca.crb_history_m2);
   return q;
 }

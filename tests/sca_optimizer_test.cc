@@ -4,6 +4,7 @@
 #include "core/sca_optimizer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -150,6 +151,7 @@ struct Case {
   ReferenceResult reference;
   UavPair proximal, letter;
   ScaSummary proximal_summary, letter_summary;
+  double proximal_time_us = 0.0;  // wall time of the proximal Solve
 };
 
 struct CaseSet {
@@ -183,7 +185,10 @@ const CaseSet& Cases() {
         ++out.infeasible;
         continue;
       }
+      const auto t0 = std::chrono::steady_clock::now();
       c.proximal = sca_prox.Solve(c.problem, &c.proximal_summary);
+      c.proximal_time_us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
       c.letter = sca_letter.Solve(c.problem, &c.letter_summary);
       out.cases.push_back(std::move(c));
     }
@@ -228,7 +233,7 @@ TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
       ++letter_infeasible;
     }
     iters.push_back(c.proximal_summary.iterations);
-    times.push_back(c.proximal_summary.solve_time_us);
+    times.push_back(c.proximal_time_us);
     ref_times.push_back(c.reference.solve_time_us);
     one_uav += c.problem.move_uav2 ? 0 : 1;
     restarts_won += c.proximal_summary.best_start > 0 ? 1 : 0;
@@ -269,7 +274,7 @@ TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
     failures += sum.subproblem_failures;
     rejections += sum.majorization_rejections;
     total_starts += sum.starts;
-    if (sum.solve_time_us > set.cases[slowest].proximal_summary.solve_time_us) slowest = i;
+    if (set.cases[i].proximal_time_us > set.cases[slowest].proximal_time_us) slowest = i;
   }
   std::printf(
       "[proximal] KKT solves %lld (%.1f per slot), not converged %lld; "
@@ -277,7 +282,7 @@ TEST(ScaOptimizer, ProximalMatchesReferenceOnRandomInstances) {
       solves, static_cast<double>(solves) / set.cases.size(), failures, rejections,
       total_starts, static_cast<double>(total_starts) / set.cases.size());
   std::printf("  slowest slot: instance %zu, %.0f us: %s (%d solves)\n", slowest,
-              set.cases[slowest].proximal_summary.solve_time_us,
+              set.cases[slowest].proximal_time_us,
               set.cases[slowest].proximal_summary.Message().c_str(),
               set.cases[slowest].proximal_summary.subproblem_solves);
   std::vector<double> letter_iters;
@@ -655,7 +660,7 @@ TEST(ScaOptimizer, ConvergesOnLetterScenarioSlotAndAtHighReflectionPower) {
     EXPECT_TRUE(MeetsOriginalConstraints(s, p, q));
     const ReferenceResult ref = ReferenceSolver(s).Solve(p);
     EXPECT_LE(Ratio(sum.crb_m2, ref.crb_m2), 1e-3);
-    std::printf("|xi|^2 = %g: %s (%.0f us)\n", xi2, sum.Message().c_str(), sum.solve_time_us);
+    std::printf("|xi|^2 = %g: %s\n", xi2, sum.Message().c_str());
   }
 }
 
