@@ -81,7 +81,7 @@ class ScaRun {
 
  private:
   Iterate At(const UavPair& q) const;
-  Iterate TrialAt(const UavPair& q) const;
+  void TrialAt(const UavPair& q, Iterate* it) const;
   bool Complete(Iterate* it) const;
   bool Start(const UavPair& start, RunResult* res, Iterate* it) const;
   bool Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next) const;
@@ -108,14 +108,15 @@ Iterate ScaRun::At(const UavPair& q) const {
 
 // A trial point that ScaSlot::Repair has certified (it meets the enforced
 // constraints to kScaAcceptRelTol): the objective value only; the
-// derivatives are paid for once the step is accepted (Complete).
-Iterate ScaRun::TrialAt(const UavPair& q) const {
-  Iterate it;
-  it.q = q;
-  it.x = slot_.ToScaled(q);
-  it.f = slot_.Objective(q, nullptr, nullptr);
-  it.feasible = true;
-  return it;
+// derivatives are paid for once the step is accepted (Complete), which
+// overwrites *it's stale ones (written in place: no Iterate built and copied
+// per trial).
+void ScaRun::TrialAt(const UavPair& q, Iterate* it) const {
+  it->q = q;
+  it->x = slot_.ToScaled(q);
+  it->f = slot_.Objective(q, nullptr, nullptr);
+  it->feasible = true;
+  it->model_change = 0.0;
 }
 
 // The derivatives of an accepted trial point (its f stays the value the
@@ -198,7 +199,7 @@ bool ScaRun::Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next
       *tau *= 2.0;
       continue;
     }
-    *next = TrialAt(q_new);
+    TrialAt(q_new, next);
     if (letter_) {
       const bool finite = Complete(next);
       if (finite) *warm = sol.v;
@@ -250,13 +251,13 @@ RunResult ScaRun::Run(const UavPair& start) const {
   double tau = hessian_ ? opt_.initial_tau_fraction * g0.norm() : g0.norm();
   tau = std::max(tau, 1e-300);
   KktVector warm = KktVector::Zero();
+  Iterate next;  // every trial's fields are written by Step (TrialAt, Complete)
   for (int k = 0; k < opt_.max_iterations; ++k) {
     if (!it.J_f_x.allFinite() || !(it.f > 0.0) || !std::isfinite(it.f)) break;
     if (it.J_f_x.norm() == 0.0) {
       res.converged = true;
       break;
     }
-    Iterate next;
     if (!Step(it, &tau, &warm, &next)) {
       res.converged = it.feasible;  // no further decrease is possible
       break;
