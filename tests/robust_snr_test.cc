@@ -26,6 +26,20 @@ CVec RandomDirection(std::mt19937_64& rng, int n) {
   return v / v.norm();
 }
 
+// A robust requirement for the disc's property tests: gamma_c uniform in
+// [-20, 60] dB, then eps uniform in [0, 3 sqrt(t)].
+struct DrawnRequirement {
+  SnrRequirement req;
+  double eps = 0.0;
+};
+DrawnRequirement DrawRequirement(const ChannelModel& ch, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  DrawnRequirement out;
+  out.req = MakeSnrRequirement(ch, -20.0 + 80.0 * u01(rng));
+  out.eps = 3.0 * std::sqrt(out.req.RequiredWorstGain()) * u01(rng);
+  return out;
+}
+
 TEST(RobustSnrRequirement, HandValue) {
   // t = gamma_c sigma_c^2 / Pt; gamma_c = 25 dB = 10^2.5 = 316.227766,
   // sigma_c^2 = 1e-14 W, Pt = 10 W: t = 316.227766e-15 = 3.16227766e-13.
@@ -232,13 +246,11 @@ TEST(RobustSnrDisc, NewtonBoundaryMatchesBisectionOnRandomScenarios) {
   // about a third come out unreachable (Gain(H1) below the requirement),
   // which must then be reported.
   std::mt19937_64 rng(4242);
-  std::uniform_real_distribution<double> u01(0.0, 1.0);
   int reachable = 0, unreachable = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     Scenario s = RandomChannelScenario(rng);
     const ChannelModel ch(s);
-    const SnrRequirement req = MakeSnrRequirement(ch, -20.0 + 80.0 * u01(rng));
-    const double eps = 3.0 * std::sqrt(req.RequiredWorstGain()) * u01(rng);
+    const auto [req, eps] = DrawRequirement(ch, rng);
     const RobustDisc disc = ComputeRobustDisc(ch, LosAngle::kElevation, eps, req);
     const double need = disc.required_gain;
     const double h1 = s.altitude1_m;
@@ -281,8 +293,7 @@ TEST(RobustSnrDisc, WithinReachTruncatesExactlyWhereTheWholeReachMeetsTheConstra
   for (int trial = 0; trial < 3000; ++trial) {
     Scenario s = RandomChannelScenario(rng);
     const ChannelModel ch(s);
-    const SnrRequirement req = MakeSnrRequirement(ch, -20.0 + 80.0 * u01(rng));
-    const double eps = 3.0 * std::sqrt(req.RequiredWorstGain()) * u01(rng);
+    const auto [req, eps] = DrawRequirement(ch, rng);
     const RobustDisc disc = ComputeRobustDisc(ch, LosAngle::kElevation, eps, req);
     const bool near = trial % 3 == 0;
     const double scale = std::isfinite(disc.r_max_m) && disc.r_max_m > 0.0 ? disc.r_max_m : 50.0;
