@@ -127,9 +127,8 @@ class GainInverseTable {
     }
     return lo;
   }
-  // The distance of node i [m] and its exact Gain's logarithm.
+  // The distance of node i [m], where its exact Gain was evaluated.
   double node_d(int i) const { return d_[i]; }
-  double node_log_gain(int i) const { return log_gain_[i]; }
 
   // A first trial distance for the boundary Gain(d) = e^y, y = ln required,
   // given Gain(H1) >= required and lo = NodeBelow(y): interpolated inside
