@@ -206,9 +206,10 @@ bool ScaRun::Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next
       return finite;
     }
     const double f_ratio = next->f / it.f;
-    if (std::isfinite(next->f) && Majorized(sp, next->x - it.x, f_ratio) &&
+    const double model_change = sp.ModelChange(next->x - it.x);
+    if (std::isfinite(next->f) && Majorized(model_change, f_ratio) &&
         (!it.feasible || f_ratio <= 1.0)) {
-      next->model_change = sp.ModelChange(next->x - it.x);
+      next->model_change = model_change;
       *warm = sol.v;
       return true;
     }

@@ -39,9 +39,10 @@ Mat4 PositivePart(const Mat4& h, int n);
 void SetSurrogate(const Vec4& g, const Mat4& hess_plus, double tau, ConvexSubproblem* sp);
 
 // The majorization test at x^k + d: F(x^k + d) <= 1 + g^T d + 1/2 d^T B d
-// (to 1e-15), with f_ratio = F(x^k + d).
-inline bool Majorized(const ConvexSubproblem& sp, const Vec4& d, double f_ratio) {
-  return f_ratio <= 1.0 + sp.ModelChange(d) + 1e-15;
+// (to 1e-15), with f_ratio = F(x^k + d) and model_change = sp.ModelChange(d)
+// (ConvexSubproblem: g^T d + 1/2 d^T B d).
+inline bool Majorized(double model_change, double f_ratio) {
+  return f_ratio <= 1.0 + model_change + 1e-15;
 }
 
 }  // namespace bisac
