@@ -162,6 +162,26 @@ void BM_RobustDisc(benchmark::State& state) {
 }
 BENCHMARK(BM_RobustDisc);
 
+// ComputeRobustDiscWithin (the optimizer's disc) beside ComputeRobustDisc on
+// the same requirement, UAV-1's reach at range(0) / 1000 of the full disc's
+// radius: 500, well inside (truncated, decided by the inverse table's
+// nodes); 999, inside by 0.1 % (truncated, by the one exact gain where the
+// node pair brackets it); 1500, beyond the disc (the boundary located, as
+// ComputeRobustDisc does).
+void BM_RobustDiscWithin(benchmark::State& state) {
+  const Scenario s;
+  const ChannelModel ch(s);
+  const SnrCase c;
+  const RobustDisc full = ComputeRobustDisc(ch, s.los_angle, c.eps, c.req);
+  const double r_reach = full.r_max_m * static_cast<double>(state.range(0)) / 1000.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ComputeRobustDiscWithin(ch, s.los_angle, c.eps, c.req, r_reach));
+  }
+  state.counters["truncated"] =
+      ComputeRobustDiscWithin(ch, s.los_angle, c.eps, c.req, r_reach).truncated ? 1.0 : 0.0;
+}
+BENCHMARK(BM_RobustDiscWithin)->Arg(500)->Arg(999)->Arg(1500);
+
 }  // namespace
 }  // namespace bisac
 
