@@ -19,6 +19,7 @@ add_library(bisac_core STATIC
   sca_slot.cc
   sca_starts.cc
   sca_dense.cc
+  sca_planar.cc
   sca_subproblem.cc
   sca_surrogate.cc
   # Planners (issue 13): the interface, the registry and one file per planner.

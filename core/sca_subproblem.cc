@@ -7,6 +7,7 @@
 #include <ceres/tiny_solver.h>
 
 #include "core/sca_dense.h"
+#include "core/sca_planar.h"
 
 namespace bisac {
 namespace {
@@ -474,8 +475,9 @@ class KktCandidates {
   }
   void Attempt(const KktVector& v) { Attempt(v, solver_); }
   // Starts 1-3 of docs/optimizer.md: the unconstrained minimizer, the
-  // single-disc closed form (then the pair of discs on both blocks), the
-  // projected start. True when one solved it.
+  // single-disc closed form (then the pair of discs on both blocks; with
+  // one UAV free, every disc alone, face and vertex: Planar), the projected
+  // start. True when one solved it.
   bool Structured();
 
  private:
@@ -490,6 +492,24 @@ class KktCandidates {
       found = j;
     }
     return found;
+  }
+
+  // One UAV free (num_vars = 2): each disc's closed form, then the
+  // half-planes' faces and the vertices (sca_planar.h), scored until one is
+  // the KKT point. skip_disc: a disc already tried. True when one solved it.
+  bool Planar(const Vec4& x_u, int skip_disc) {
+    for (int j = 0; j < p_.num_discs; ++j) {
+      KktVector vd;
+      if (j == skip_disc || !SingleDiscSolution(p_, j, &vd)) continue;
+      ++*solves_;
+      Score(vd);
+      if (best_.ok) return true;
+    }
+    KktVector candidates[kMaxPlanarCandidates];
+    const int n = PlanarCandidates(p_, x_u, candidates);
+    if (n > 0) ++*solves_;
+    for (int i = 0; i < n && !best_.ok; ++i) Score(candidates[i]);
+    return best_.ok;
   }
 
   const ConvexSubproblem& p_;
@@ -528,7 +548,9 @@ bool KktCandidates::Structured() {
     return best_.ok;
   };
   KktVector vd;
+  int disc_tried = -1;
   if (violated == 1 && first < p_.num_discs && SingleDiscSolution(p_, first, &vd)) {
+    disc_tried = first;
     ++*solves_;
     Score(vd);
     if (best_.ok) return true;
@@ -539,6 +561,7 @@ bool KktCandidates::Structured() {
   } else if (violated == 2 && second < p_.num_discs && try_pair(first, second, Vec2::Zero())) {
     return true;
   }
+  if (nv == 2 && Planar(vu.head<kScaMaxVars>(), disc_tried)) return true;
   Attempt(ProjectedStart(p_, vu.head<kScaMaxVars>()));
   return best_.ok;
 }

@@ -21,6 +21,7 @@
 #include "core/crb.h"
 #include "core/reference_solver.h"
 #include "core/robust_snr.h"
+#include "core/sca_planar.h"
 #include "core/sca_subproblem.h"
 #include "core/scenario.h"
 #include "core/slot_problem.h"
@@ -917,6 +918,111 @@ TEST(ScaSubproblem, MobilityDiscsMatchProjectedGradient) {
   EXPECT_GE(one_binding, 30);
   EXPECT_GE(two_binding, 10);
   EXPECT_GE(none_binding, 10);
+}
+
+// One UAV free (num_vars = 2): the mobility unit disc, a second disc that
+// cuts it (the robust-SNR disc of UAV-1: a lens where both bind) and, in
+// half the problems, a half-plane (the linearized separation), against a
+// brute force over the feasible set: every constraint's boundary sampled at
+// 20000 points (circles by angle, lines over [-3, 3]), the feasible samples
+// and the unconstrained minimizer when feasible, the best model value kept.
+// The solver's point must be feasible (1e-9) and its model value no worse
+// than the best sample's (to 1e-9 relative to the model's scale): a wrong
+// vertex, face or multiplier sign loses more than the sampling does (the
+// samples are 3e-4 apart, so the brute force's value is within ~1e-7 of the
+// optimum). Where the optimum is a vertex (two constraints binding) the
+// closed forms of sca_planar.h give it; counted so that they are exercised.
+TEST(ScaSubproblem, OneUavLensAndFacesMatchABruteForce) {
+  Rng rng(20261221);
+  int vertices = 0, faces = 0, interior = 0, closed_form = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    ConvexSubproblem sp;
+    sp.num_vars = 2;
+    const double th = rng.Uniform(0.0, M_PI), l0 = rng.Uniform(1.0, 10.0), l1 = rng.Uniform(1.0, 10.0);
+    const Vec2 e0(std::cos(th), std::sin(th)), e1(-std::sin(th), std::cos(th));
+    sp.b.topLeftCorner<2, 2>() = l0 * e0 * e0.transpose() + l1 * e1 * e1.transpose();
+    sp.x_k.head<2>() = Vec2(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5));
+    sp.g.head<2>() = Vec2(rng.Uniform(-20.0, 20.0), rng.Uniform(-20.0, 20.0));
+    sp.discs[sp.num_discs++] = ScaledDisc{0, Vec2::Zero(), 1.0};
+    // A second circle through the unit disc: center 0.5-2.5 away, radius
+    // such that the two boundaries cross.
+    const double ca = rng.Uniform(0.0, 2.0 * M_PI), cd = rng.Uniform(0.5, 2.5);
+    const double rho = rng.Uniform(std::max(cd - 0.9, 0.2), cd + 0.9);
+    sp.discs[sp.num_discs++] = ScaledDisc{0, cd * Vec2(std::cos(ca), std::sin(ca)), rho};
+    if (trial % 2 == 1) {
+      const double ha = rng.Uniform(0.0, 2.0 * M_PI);
+      ScaledHalfplane h;
+      h.a.head<2>() = Vec2(std::cos(ha), std::sin(ha));
+      h.b = rng.Uniform(-0.8, 0.3);
+      sp.halfplanes[sp.num_halfplanes++] = h;
+    }
+    auto model = [&](const Vec2& x) {
+      const Vec2 d = x - sp.x_k.head<2>();
+      return sp.g.head<2>().dot(d) + 0.5 * d.dot(sp.b.topLeftCorner<2, 2>() * d);
+    };
+    auto feasible = [&](const Vec2& x, double tol) {
+      Vec4 x4 = sp.x_k;
+      x4.head<2>() = x;
+      for (int j = 0; j < sp.NumConstraints(); ++j) {
+        Vec4 grad;
+        double curvature;
+        int block;
+        if (sp.Slack(j, x4, &grad, &curvature, &block) < -tol) return false;
+      }
+      return true;
+    };
+    double best = std::numeric_limits<double>::infinity();
+    const Vec2 x_u = sp.x_k.head<2>() - sp.b.topLeftCorner<2, 2>().inverse() * sp.g.head<2>();
+    if (feasible(x_u, 0.0)) best = model(x_u);
+    bool any = false;
+    for (int j = 0; j < sp.NumConstraints(); ++j) {
+      for (int k = 0; k < 20000; ++k) {
+        Vec2 x;
+        if (j < sp.num_discs) {
+          const double a = 2.0 * M_PI * k / 20000.0;
+          x = sp.discs[j].center + sp.discs[j].radius * Vec2(std::cos(a), std::sin(a));
+        } else {
+          const Vec2 n = sp.halfplanes[0].a.head<2>(), t(-n.y(), n.x());
+          x = sp.halfplanes[0].b * n + (-3.0 + 6.0 * k / 20000.0) * t;
+        }
+        if (!feasible(x, 1e-12)) continue;
+        any = true;
+        best = std::min(best, model(x));
+      }
+    }
+    if (!any && !std::isfinite(best)) continue;  // an empty feasible set
+    int solves = 0;
+    const SubproblemSolution sol =
+        SolveSubproblem(sp, KktVector::Zero(), SubproblemSolver::kNewton, &solves);
+    ASSERT_TRUE(sol.ok) << "trial " << trial;
+    const Vec2 x = sol.x.head<2>();
+    EXPECT_TRUE(feasible(x, 1e-9)) << "trial " << trial;
+    const double scale = 1.0 + std::abs(best);
+    EXPECT_LE(model(x), best + 1e-9 * scale) << "trial " << trial;
+    int binding = 0, binding_line = 0;
+    for (int j = 0; j < sp.NumConstraints(); ++j) {
+      if (!(sol.v[kScaMaxVars + j] > 0.0)) continue;
+      ++binding;
+      binding_line += j >= sp.num_discs ? 1 : 0;
+    }
+    (binding >= 2 ? vertices : binding == 1 ? faces : interior) += 1;
+    if (binding >= 2 || binding_line == 1) {
+      // A vertex or a half-plane's face: one of the closed forms is the point.
+      KktVector candidates[kMaxPlanarCandidates];
+      Vec4 x_u4 = sp.x_k;
+      x_u4.head<2>() = x_u;
+      const int n = PlanarCandidates(sp, x_u4, candidates);
+      double nearest = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < n; ++i) nearest = std::min(nearest, (candidates[i].head<2>() - x).norm());
+      EXPECT_LE(nearest, 1e-9) << "trial " << trial << ", " << binding << " binding";
+      ++closed_form;
+    }
+  }
+  std::printf("[subproblem] one UAV: %d vertices, %d faces, %d interior; %d by sca_planar.h\n",
+              vertices, faces, interior, closed_form);
+  EXPECT_GE(vertices, 40);
+  EXPECT_GE(faces, 40);
+  EXPECT_GE(closed_form, 100);
 }
 
 // --- The summary: reused across slots, and its log line ---
