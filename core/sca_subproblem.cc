@@ -476,7 +476,7 @@ class KktCandidates {
   void Attempt(const KktVector& v) { Attempt(v, solver_); }
   // Starts 1-3 of docs/optimizer.md: the unconstrained minimizer, the
   // single-disc closed form (then the pair of discs on both blocks; with
-  // one UAV free, every disc alone, face and vertex: Planar), the projected
+  // one UAV free, every disc alone, face and vertex: Rest), the projected
   // start. True when one solved it.
   bool Structured();
 
@@ -494,13 +494,21 @@ class KktCandidates {
     return found;
   }
 
-  // One UAV free (num_vars = 2): each disc's closed form, then the
-  // half-planes' faces and the vertices (sca_planar.h), scored until one is
-  // the KKT point. skip_disc: a disc already tried. True when one solved it.
-  bool Planar(const Vec4& x_u, int skip_disc) {
+  // Where the closed forms of Structured did not solve it: with one UAV
+  // free (num_vars = 2), each disc's closed form, then the half-planes'
+  // faces and the vertices (sca_planar.h), scored until one is the KKT
+  // point; else Newton from the projected start. tried: a disc whose closed
+  // form Structured scored already (-1: none). Out of line: the rare path
+  // keeps Structured small enough to inline into SolveSubproblem.
+  [[gnu::noinline]] bool Rest(const Vec4& x_u, int tried) {
+    if (p_.num_vars == 2 && Planar(x_u, tried)) return true;
+    Attempt(ProjectedStart(p_, x_u));
+    return best_.ok;
+  }
+  bool Planar(const Vec4& x_u, int tried) {
     for (int j = 0; j < p_.num_discs; ++j) {
       KktVector vd;
-      if (j == skip_disc || !SingleDiscSolution(p_, j, &vd)) continue;
+      if (j == tried || !SingleDiscSolution(p_, j, &vd)) continue;
       ++*solves_;
       Score(vd);
       if (best_.ok) return true;
@@ -548,9 +556,7 @@ bool KktCandidates::Structured() {
     return best_.ok;
   };
   KktVector vd;
-  int disc_tried = -1;
   if (violated == 1 && first < p_.num_discs && SingleDiscSolution(p_, first, &vd)) {
-    disc_tried = first;
     ++*solves_;
     Score(vd);
     if (best_.ok) return true;
@@ -561,9 +567,9 @@ bool KktCandidates::Structured() {
   } else if (violated == 2 && second < p_.num_discs && try_pair(first, second, Vec2::Zero())) {
     return true;
   }
-  if (nv == 2 && Planar(vu.head<kScaMaxVars>(), disc_tried)) return true;
-  Attempt(ProjectedStart(p_, vu.head<kScaMaxVars>()));
-  return best_.ok;
+  // The single disc above, when it applied, was tried already (scored, or
+  // its closed form failed, as it would again).
+  return Rest(vu.head<kScaMaxVars>(), violated == 1 && first < p_.num_discs ? first : -1);
 }
 
 }  // namespace
