@@ -35,8 +35,9 @@
 // Candidates, in order, each judged by the same residual (|r| <= 1e-9 wins):
 // the unconstrained minimizer x^k - B^-1 g; when one disc alone is violated
 // there, its closed form (the other block eliminated, a 2-D trust-region
-// problem on the disc's block); Newton from that minimizer projected onto the
-// violated constraints (multipliers by least squares); then from the previous
+// problem on the disc's block); with one UAV free, every disc alone, face and
+// vertex in closed form (sca_planar.h); Newton from that minimizer projected
+// onto the violated constraints (multipliers by least squares); then from the previous
 // subproblem's (x, y), (x^k, 0) and (x^k, y_s); Levenberg-Marquardt last.
 #ifndef BISAC_CORE_SCA_SUBPROBLEM_H_
 #define BISAC_CORE_SCA_SUBPROBLEM_H_
