@@ -25,22 +25,6 @@ StepRadii StepRadiiOf(const SlotProblem& prob) {
   return out;
 }
 
-// Intersections of the circles (c0, r0) and (c1, r1), written to out[0..1];
-// returns how many (0 or 2).
-int CircleIntersections(const Vec2& c0, double r0, const Vec2& c1, double r1, Vec2* out) {
-  const Vec2 d = c1 - c0;
-  const double dist = d.norm();
-  if (!(dist > 0.0) || dist > r0 + r1 || dist < std::abs(r0 - r1)) return 0;
-  const double a = (r0 * r0 - r1 * r1 + dist * dist) / (2.0 * dist);
-  const double h = std::sqrt(std::max(r0 * r0 - a * a, 0.0));
-  const Vec2 e = d / dist;
-  const Vec2 mid = c0 + a * e;
-  const Vec2 perp(-e.y(), e.x());
-  out[0] = mid + h * perp;
-  out[1] = mid - h * perp;
-  return 2;
-}
-
 // The extreme horizontal distances to u_hat reachable by UAV-1 over
 // {q1 in its mobility disc, |q1 - p2| >= d_min - r2}, and where.
 struct DistanceRange {

@@ -31,17 +31,7 @@ Boundary BoundaryOf(const ConvexSubproblem& p, int j) {
 
 // The points on both boundaries, written to pts[0..1]; returns how many.
 int Intersections(const Boundary& u, const Boundary& v, Vec2* pts) {
-  if (u.circle && v.circle) {
-    const Vec2 d = v.c - u.c;
-    const double dist = d.norm();
-    if (!(dist > 0.0) || dist > u.rho + v.rho || dist < std::abs(u.rho - v.rho)) return 0;
-    const double along = (u.rho * u.rho - v.rho * v.rho + dist * dist) / (2.0 * dist);
-    const double h = std::sqrt(std::max(u.rho * u.rho - along * along, 0.0));
-    const Vec2 e = d / dist, perp(-e.y(), e.x());
-    pts[0] = u.c + along * e + h * perp;
-    pts[1] = u.c + along * e - h * perp;
-    return 2;
-  }
+  if (u.circle && v.circle) return CircleIntersections(u.c, u.rho, v.c, v.rho, pts);
   if (u.circle != v.circle) {
     const Boundary& circle = u.circle ? u : v;
     const Boundary& line = u.circle ? v : u;

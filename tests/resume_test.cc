@@ -9,6 +9,7 @@
 // to the reference run's duration, only so that most land inside the run.
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <random>
@@ -49,7 +50,10 @@ TEST(ResumeTest, TwentySigkillsAtRandomMomentsThenResumeGiveTheUninterruptedByte
   // the reference did, so that its kill lands before its first checkpoint:
   // each such kill stretches the later delays by 1.5 (the draws stay seeded),
   // so resume is exercised on any machine and the count below still fails
-  // when resume recovers nothing.
+  // when resume recovers nothing. A process that finishes before its kill
+  // shrinks them again by 1.2 (not below the drawn ones): with a campaign of
+  // a few tens of ms the stretch otherwise outgrew the run, and 200 rounds
+  // ended with 19 kills, most processes finishing first.
   std::mt19937 rng(15);
   std::uniform_int_distribution<long long> delay_ms(5, std::max<long long>(60, ref_ms / 4));
   double delay_scale = 1.0;
@@ -70,6 +74,7 @@ TEST(ResumeTest, TwentySigkillsAtRandomMomentsThenResumeGiveTheUninterruptedByte
       continue;
     }
     ASSERT_EQ(f.status, 0) << f.err;
+    delay_scale = std::max(1.0, delay_scale / 1.2);
     SCOPED_TRACE("a campaign that completed between kills: " + out);
     ExpectSameOutputs(want, ReadOutputs(out, true));
     out = dir / ("run" + std::to_string(++completed));
