@@ -24,16 +24,24 @@ double HoldDistance_m(const SlotEvaluator& ev, const SlotPlan& plan) {
   return (plan.fixed.q1 - ev.problem().u_hat).norm();
 }
 
-// 10^(-margin_db / 20), memoized for the last margin seen by this thread
-// (a pure memo, so results do not depend on what ran before): the pow was a
+// 10^exponent, memoized per thread for the last exponent seen by each user
+// (one memo per user, so the two factors below do not evict each other; a
+// pure memo, so results do not depend on what ran before): the pow was a
 // fifth of this policy's cost at every slot that enforces the SNR constraint.
-double AmplitudeFactor(double margin_db) {
-  thread_local double last_margin_db = 0.0, last_factor = 1.0;  // 10^-0 = 1 exactly
-  if (!(margin_db == last_margin_db)) {
-    last_factor = std::pow(10.0, -margin_db / 20.0);
-    last_margin_db = margin_db;
+enum class Pow10User { kAmplitude, kDistance };
+template <Pow10User kUser>
+double Pow10Memo(double exponent) {
+  thread_local double last_exponent = 0.0, last_value = 1.0;  // 10^0 = 1 exactly
+  if (!(exponent == last_exponent)) {
+    last_value = std::pow(10.0, exponent);
+    last_exponent = exponent;
   }
-  return last_factor;
+  return last_value;
+}
+
+// 10^(-margin_db / 20).
+double AmplitudeFactor(double margin_db) {
+  return Pow10Memo<Pow10User::kAmplitude>(-margin_db / 20.0);
 }
 
 // relaxed_threshold's requirement: the best worst-case amplitude best - eps
@@ -45,15 +53,9 @@ double RelaxedNorm(double best, double eps, double margin_db) {
   return best > eps ? eps + (best - eps) * factor : best * factor;
 }
 
-// 10^(margin_db / (10 alpha)), memoized as AmplitudeFactor is.
+// 10^(margin_db / (10 alpha)).
 double DistanceFactor(double margin_db, double alpha) {
-  thread_local double last_margin_db = 0.0, last_alpha = 1.0, last_factor = 1.0;
-  if (!(margin_db == last_margin_db && alpha == last_alpha)) {
-    last_factor = std::pow(10.0, margin_db / (10.0 * alpha));
-    last_margin_db = margin_db;
-    last_alpha = alpha;
-  }
-  return last_factor;
+  return Pow10Memo<Pow10User::kDistance>(margin_db / (10.0 * alpha));
 }
 
 // True when UAV-1's best reachable distance r_best certainly keeps margin_db
