@@ -494,6 +494,15 @@ class KktCandidates {
     return found;
   }
 
+  // Disc j's closed form (SingleDiscSolution) into *v, scored; false when it
+  // does not apply.
+  bool ScoreSingleDisc(int j, KktVector* v) {
+    if (!SingleDiscSolution(p_, j, v)) return false;
+    ++*solves_;
+    Score(*v);
+    return true;
+  }
+
   // Where the closed forms of Structured did not solve it: with one UAV
   // free (num_vars = 2), each disc's closed form, then the half-planes'
   // faces and the vertices (sca_planar.h), scored until one is the KKT
@@ -508,10 +517,7 @@ class KktCandidates {
   bool Planar(const Vec4& x_u, int tried) {
     for (int j = 0; j < p_.num_discs; ++j) {
       KktVector vd;
-      if (j == tried || !SingleDiscSolution(p_, j, &vd)) continue;
-      ++*solves_;
-      Score(vd);
-      if (best_.ok) return true;
+      if (j != tried && ScoreSingleDisc(j, &vd) && best_.ok) return true;
     }
     KktVector candidates[kMaxPlanarCandidates];
     const int n = PlanarCandidates(p_, x_u, candidates);
@@ -556,9 +562,7 @@ bool KktCandidates::Structured() {
     return best_.ok;
   };
   KktVector vd;
-  if (violated == 1 && first < p_.num_discs && SingleDiscSolution(p_, first, &vd)) {
-    ++*solves_;
-    Score(vd);
+  if (violated == 1 && first < p_.num_discs && ScoreSingleDisc(first, &vd)) {
     if (best_.ok) return true;
     const Vec2 mu(vd[kScaMaxVars + first] / p_.discs[first].radius, 0.0);
     if (try_pair(first, ViolatedDiscOnOtherBlock(vd.head<kScaMaxVars>(), first), mu)) {
