@@ -4,6 +4,8 @@
 #ifndef BISAC_CORE_CHANNEL_H_
 #define BISAC_CORE_CHANNEL_H_
 
+#include <cmath>
+
 #include <Eigen/Core>
 
 #include "core/geometry.h"
@@ -55,6 +57,11 @@ class ChannelModel {
   double tx_power_w() const { return tx_power_w_; }
   double comm_noise_w() const { return comm_noise_w_; }
   double altitude1_m() const { return altitude1_m_; }
+  // UAV-1's slant range d1 = sqrt(r^2 + H1^2) [m] at horizontal distance r_m
+  // from the target (SlantRange, geometry.h, from the distance alone).
+  double SlantRange1_m(double r_m) const {
+    return std::sqrt(r_m * r_m + altitude1_m_ * altitude1_m_);
+  }
   int num_tx_antennas() const { return num_tx_antennas_; }
   double path_loss_exponent() const { return alpha_; }
   LosAngle los_angle() const { return los_angle_; }

@@ -69,8 +69,7 @@ double DistanceFactor(double margin_db, double alpha) {
 bool MarginCertain(const SlotEvaluator& ev, double r_best, double margin_db) {
   const ChannelModel& ch = ev.channel();
   if (!ev.disc().is_disc || !ch.DecaysAtLeastAsPowerLaw()) return false;
-  const double h1 = ch.altitude1_m();
-  const double d_best = std::sqrt(r_best * r_best + h1 * h1);  // as ChannelNorm
+  const double d_best = ch.SlantRange1_m(r_best);  // ChannelNorm's distance
   return ev.disc().d_max_m >=
          d_best * DistanceFactor(margin_db, ch.path_loss_exponent()) * (1.0 + 1e-9);
 }

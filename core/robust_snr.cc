@@ -301,7 +301,7 @@ RobustDisc RobustDiscOf(const ChannelModel& channel, LosAngle los_angle, double 
     const int node = table.NodeBelow(y);
     if (r_reach_m >= 0.0) {
       const double r_t = r_reach_m * (1.0 + kReachMargin);
-      const double d_t = std::sqrt(r_t * r_t + h1 * h1);
+      const double d_t = channel.SlantRange1_m(r_t);
       if (GainMeets(table, node, d_t, disc.required_gain)) {
         disc.truncated = true;
         disc.r_max_m = r_t;

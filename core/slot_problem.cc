@@ -199,8 +199,7 @@ SlotEvaluator::SlotEvaluator(const SlotModel& model, const SlotProblem& problem,
 }
 
 double SlotEvaluator::ChannelNorm(double r_m) const {
-  const double h1 = channel_.altitude1_m();
-  return std::sqrt(channel_.Gain(std::sqrt(r_m * r_m + h1 * h1)));
+  return std::sqrt(channel_.Gain(channel_.SlantRange1_m(r_m)));
 }
 
 double SlotEvaluator::SnrDistanceViolation_m(double r_m) const {
