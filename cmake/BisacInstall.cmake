@@ -24,11 +24,12 @@ set(BISAC_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/bisac
 # bisac::random123 (its include path is found again by bisacConfig.cmake).
 set_target_properties(bisac_core PROPERTIES EXPORT_NAME core)
 set_target_properties(bisac_montecarlo PROPERTIES EXPORT_NAME montecarlo)
+set_target_properties(bisac_cli PROPERTIES EXPORT_NAME cli)
 set_target_properties(bisac_options PROPERTIES EXPORT_NAME options)
 set_target_properties(bisac_random123 PROPERTIES EXPORT_NAME random123)
 set_target_properties(bisac PROPERTIES EXPORT_NAME bisac)
 
-install(TARGETS bisac_core bisac_montecarlo
+install(TARGETS bisac_core bisac_montecarlo bisac_cli
         EXPORT bisacTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${CMAKE_INSTALL_INCLUDEDIR}/bisac)

@@ -1,5 +1,5 @@
-# bisac::montecarlo - scenario/campaign files, runner, statistics; and the
-# `bisac` command line.
+# bisac::montecarlo - scenario/campaign files, runner, statistics; the
+# `bisac` command line is in cli/ (bisac::cli).
 add_library(bisac_montecarlo STATIC
   atomic_file.cc
   build_info.cc
@@ -79,12 +79,7 @@ if(BISAC_WITH_MPI)
   target_compile_definitions(bisac_montecarlo PUBLIC BISAC_WITH_MPI)
 endif()
 
-# bisac_main.cc is compiled once (one of the costliest units, ~25 s CPU) and linked
-# both into `bisac` and into tests/' bisac_example_planner (issue 11, item 5).
-add_library(bisac_main OBJECT bisac_main.cc)
-target_link_libraries(bisac_main PRIVATE bisac::montecarlo CLI11::CLI11)
-if(BISAC_SANITIZE)  # the sanitizer build's command line at -O0 (CMakeLists.txt, BISAC_O0_DRIVERS)
-  target_compile_options(bisac_main PRIVATE ${BISAC_DRIVER_COMPILE_OPTIONS})
-endif()
-add_executable(bisac $<TARGET_OBJECTS:bisac_main>)
-target_link_libraries(bisac PRIVATE bisac::montecarlo CLI11::CLI11)
+# The command line as a library (bisac::cli), and `bisac`: one line over it.
+add_subdirectory(cli)
+add_executable(bisac bisac_main.cc)
+target_link_libraries(bisac PRIVATE bisac::cli)

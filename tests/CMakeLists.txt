@@ -133,10 +133,9 @@ endif()
 bisac_add_test(planner_test)
 bisac_add_test(geometric_planner_test)
 # docs/extending.md's example planner, linked into a bisac binary of its own.
-# (bisac_main.cc's object, compiled once for `bisac`: montecarlo/CMakeLists.txt.)
-add_executable(bisac_example_planner $<TARGET_OBJECTS:bisac_main>
+add_executable(bisac_example_planner ${PROJECT_SOURCE_DIR}/montecarlo/bisac_main.cc
                                      ${PROJECT_SOURCE_DIR}/examples/planner/toward_target_planner.cc)
-target_link_libraries(bisac_example_planner PRIVATE bisac::montecarlo CLI11::CLI11)
+target_link_libraries(bisac_example_planner PRIVATE bisac::cli)
 bisac_add_test(example_planner_test)
 add_dependencies(example_planner_test bisac bisac_example_planner)  # runs both binaries
 # The installed CMake package and Python module (issue 14): install into a
