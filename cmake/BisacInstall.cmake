@@ -1,9 +1,10 @@
 # `cmake --install build --prefix P` (issue 14): headers, static libraries, the
 # `bisac` binary and a relocatable CMake package, so that a user's project does
-# find_package(bisac) and links bisac::core or bisac::montecarlo.
+# find_package(bisac) and links bisac::core, bisac::montecarlo or bisac::cli
+# (the command line as a library: a user's `bisac` with a planner of its own).
 #
-#   P/include/bisac/core/*.h, P/include/bisac/montecarlo/*.h
-#   P/lib/libbisac_core.a, P/lib/libbisac_montecarlo.a
+#   P/include/bisac/core/*.h, P/include/bisac/montecarlo/*.h, .../montecarlo/cli/*.h
+#   P/lib/libbisac_core.a, P/lib/libbisac_montecarlo.a, P/lib/libbisac_cli.a
 #   P/bin/bisac
 #   P/lib/cmake/bisac/bisacConfig.cmake, bisacConfigVersion.cmake, bisacTargets*.cmake
 #
@@ -19,7 +20,7 @@ include(CMakePackageConfigHelpers)
 set(BISAC_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/bisac
     CACHE STRING "Where bisacConfig.cmake is installed (relative to the prefix)")
 
-# Export names: bisac::core, bisac::montecarlo, bisac::bisac; the helpers
+# Export names: bisac::core, bisac::montecarlo, bisac::cli, bisac::bisac; the helpers
 # bisac::options (C++20; the warning flags stay in the build) and
 # bisac::random123 (its include path is found again by bisacConfig.cmake).
 set_target_properties(bisac_core PROPERTIES EXPORT_NAME core)
@@ -37,8 +38,8 @@ install(TARGETS bisac_options bisac_random123 bisac
         EXPORT bisacTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# Every header of the two libraries (by pattern, so headers added later are
-# installed too).
+# Every header of the three libraries (montecarlo/ holds cli/; by pattern, so
+# headers added later are installed too).
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bisac/core
         FILES_MATCHING PATTERN "*.h")
