@@ -132,9 +132,14 @@ endif()
 # Planners (issue 13).
 bisac_add_test(planner_test)
 bisac_add_test(geometric_planner_test)
-# docs/extending.md's example planner, linked into a bisac binary of its own.
-add_executable(bisac_example_planner ${PROJECT_SOURCE_DIR}/montecarlo/bisac_main.cc
-                                     ${PROJECT_SOURCE_DIR}/examples/planner/toward_target_planner.cc)
+# docs/extending.md's example planner (examples/planner/, a project of its own against the
+# installed package: install_consumer_test builds it so), here built from the tree: its one file
+# is the planner, its registration and main. It includes <bisac/core/...> as a user does; in the
+# tree that prefix is a link to the source folder.
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/example_include)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/example_include/bisac SYMBOLIC)
+add_executable(bisac_example_planner ${PROJECT_SOURCE_DIR}/examples/planner/toward_target_planner.cc)
+target_include_directories(bisac_example_planner PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/example_include)
 target_link_libraries(bisac_example_planner PRIVATE bisac::cli)
 bisac_add_test(example_planner_test)
 add_dependencies(example_planner_test bisac bisac_example_planner)  # runs both binaries
