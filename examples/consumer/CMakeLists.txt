@@ -9,4 +9,5 @@ project(bisac_consumer LANGUAGES CXX)
 find_package(bisac 0.1 REQUIRED)
 
 add_executable(crb_consumer crb_consumer.cc)
-target_link_libraries(crb_consumer PRIVATE bisac::core)  # brings C++20, Eigen, Random123
+# bisac::core brings C++20, Eigen, Random123; bisac::montecarlo the evaluation of `bisac eval`.
+target_link_libraries(crb_consumer PRIVATE bisac::core bisac::montecarlo)
