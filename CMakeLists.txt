@@ -42,7 +42,7 @@ endif()
 # Build cost (issue 11, item 5; docs/performance.md, "Build cost of the test command"): test
 # drivers whose run time is in the code under test (the suites that run the bisac binary or the
 # campaign functions: tests/CMakeLists.txt, BISAC_O0_SUITES; the fuzz replays) compile at -O0,
-# 20-45 % less CPU than -O1; so does bisac_main.cc (the command line) in the sanitizer build.
+# 20-45 % less CPU than -O1; so does the command line (montecarlo/cli/) in the sanitizer build.
 # The sanitizers check -O0 code at least as closely as -O1. The libraries under test keep
 # their level, and so do the suites whose reference loops run in the suite itself
 # (robust_snr_test's brute force under the sanitizers: 67 s at -O1, 245 s at -O0).

@@ -1,4 +1,4 @@
-// Tests of `bisac eval` (montecarlo/eval_command.h, bisac_main.cc): the JSON
+// Tests of `bisac eval` (montecarlo/eval_command.h, montecarlo/cli/eval_subcommand.cc): the JSON
 // of Evaluate against the core models, the argument parsers, and the binary
 // itself: a table of bad invocations each rejected with exit status 2 and a
 // one-line message naming the argument or field, and good invocations whose

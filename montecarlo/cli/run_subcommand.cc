@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "montecarlo/atomic_file.h"
 #include "montecarlo/campaign.h"
 #include "montecarlo/checkpoint.h"
 #include "montecarlo/cli/command_line.h"
