@@ -130,6 +130,7 @@ std::vector<SlotRecord> Episode::Run(std::uint64_t seed,
     context.eps = r.eps;
     context.previous = q;
     context.scenario = &s;
+    context.trial = trial;
     PlannerSummary summary;
     q = planner_->Plan(context, &summary);
     r.sca_iters = summary.iterations;

@@ -18,6 +18,7 @@
 #ifndef BISAC_CORE_PLANNER_H_
 #define BISAC_CORE_PLANNER_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,10 @@ struct PlannerContext {
   double eps = 0.0;                         // eps_n (0 for a non-robust planner)
   UavPair previous{Vec2::Zero(), Vec2::Zero()};  // q_m[n-1] [m]
   const Scenario* scenario = nullptr;       // the episode's scenario (never null)
+  // The trial of the episode (Episode::Run's `trial`): for planners that must
+  // say where they are (a Python planner's error names it); a planner's q[n]
+  // must not depend on it.
+  std::uint64_t trial = 0;
 };
 
 // What a planner did at one slot.

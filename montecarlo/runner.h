@@ -114,6 +114,11 @@ struct CampaignSummary {
   // Set by `bisac merge` and `--mpi` (issue 7): how the run was distributed
   // (meta.json's `distribution`). Null otherwise.
   nlohmann::json distribution;
+  // Set by the Python module's run: for each scheme whose planner is a Python
+  // function (bisac.register_planner), where it came from ({name: {module,
+  // function, robust, description}}; meta.json's `python_planners`). Null
+  // otherwise (the key is then not written).
+  nlohmann::json python_planners;
 
   bool Calibrated() const { return calibration.has_value() || !point_calibrations.empty(); }
 

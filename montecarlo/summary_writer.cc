@@ -247,6 +247,7 @@ nlohmann::json MetaJson(const CampaignSummary& s) {
   if (s.campaign.per_trial) files.push_back("trials.csv");
   j["files"] = files;
   if (!s.distribution.is_null()) j["distribution"] = s.distribution;
+  if (!s.python_planners.is_null()) j["python_planners"] = s.python_planners;
   return j;
 }
 

@@ -34,6 +34,7 @@ set_target_properties(bisac_core bisac_montecarlo PROPERTIES POSITION_INDEPENDEN
 pybind11_add_module(bisac_python MODULE NO_EXTRAS  # no LTO: the libraries are not LTO objects
   bisac_module.cc
   interruptible_call.cc
+  python_planner.cc
   python_values.cc
 )
 add_library(bisac::python ALIAS bisac_python)

@@ -6,6 +6,7 @@
 // writers produce into numpy columns.
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,12 +15,15 @@
 #include <pybind11/stl.h>
 
 #include "core/episode.h"
+#include "core/planner_registry.h"
+#include "montecarlo/campaign.h"
 #include "montecarlo/build_info.h"
 #include "montecarlo/episode_command.h"
 #include "montecarlo/eval_command.h"
 #include "montecarlo/runner.h"
 #include "montecarlo/summary_writer.h"
 #include "python/interruptible_call.h"
+#include "python/python_planner.h"
 #include "python/python_values.h"
 
 namespace py = pybind11;
@@ -41,9 +45,9 @@ Scenario WithOverrides(const py::object& overrides) {
 // `bisac eval`: the JSON object as a dict.
 py::object Eval(const std::string& u, const std::string& q1, const std::string& q2,
                 const std::string& eps, const std::string& gamma_text, const std::string& pt_text,
-                const std::string& scenario_path, const py::object& overrides) {
-  // No --objective or --mpp: the module's eval reports the CRB objective.
-  const EvalArgs a{u, q1, q2, eps, scenario_path, gamma_text, pt_text, {}, {}};
+                const std::string& scenario_path, const py::object& overrides,
+                const std::string& objective_text, const std::string& mpp_text) {
+  const EvalArgs a{u, q1, q2, eps, scenario_path, gamma_text, pt_text, objective_text, mpp_text};
   Scenario s = WithOverrides(overrides);
   EvalInput in;
   std::string why;
@@ -58,7 +62,8 @@ void CheckNonNegative(const char* option, std::int64_t v) {
   }
 }
 
-// `bisac episode`: the trace CSV text (EpisodeCsv), GIL released while it runs.
+// `bisac episode`: the trace CSV text (EpisodeCsv), GIL released while it
+// runs; Ctrl-C stops it at the next slot (KeyboardInterrupt).
 std::string EpisodeTrace(const std::string& scheme_text, const std::string& fixed_text,
                          std::int64_t seed, std::int64_t trial, const std::string& gamma_text,
                          const std::string& pt_text, const std::string& scenario_path,
@@ -70,20 +75,49 @@ std::string EpisodeTrace(const std::string& scheme_text, const std::string& fixe
   if (!ResolveScenarioArgs(scenario_path, gamma_text, pt_text, &s, &why)) throw py::value_error(why);
   SchemeConfig scheme;
   if (!ParseSchemeArgs(scheme_text, fixed_text, &scheme, &why)) throw py::value_error(why);
-  py::gil_scoped_release release;
-  const Episode episode(s, scheme);
-  return EpisodeCsv(episode.Run(static_cast<std::uint64_t>(seed), static_cast<std::uint64_t>(trial)));
+  std::unique_ptr<Planner> planner = CreatePlanner(scheme.planner, s, &why);
+  if (planner == nullptr) throw py::value_error(why);
+  std::atomic<int> stop{0};
+  const Episode episode(s, StoppablePlanner(std::move(planner), &stop), scheme.planner);
+  std::string csv;
+  CallInterruptibly([&] {
+    csv = EpisodeCsv(episode.Run(static_cast<std::uint64_t>(seed), static_cast<std::uint64_t>(trial)));
+  }, &stop);
+  return csv;
+}
+
+// `schemes`: the campaign's schemes replaced by these (checked as the
+// campaign file's list is).
+void OverrideSchemes(const std::vector<std::string>& schemes, Campaign* campaign) {
+  campaign->schemes.clear();
+  for (const std::string& label : schemes) {
+    SchemeConfig sc;
+    if (!ParseSchemeLabel(label, &sc)) {
+      std::string list;
+      for (const std::string& n : PlannerNames()) list += (list.empty() ? "" : ", ") + n;
+      throw py::value_error("schemes: '" + label + "' is not a scheme label (" + list + ")");
+    }
+    campaign->schemes.push_back(sc);
+  }
+  std::string why;
+  if (!campaign->IsValid(&why)) throw py::value_error(why);
 }
 
 // `bisac run`: (summary.csv text, meta.json as a dict, psi); with `out`, the
-// campaign's files are written there as the command line writes them.
+// campaign's files are written there as the command line writes them, once the
+// whole run has succeeded (a planner's exception or Ctrl-C writes nothing).
 py::tuple Run(const std::string& campaign_path, std::optional<std::int64_t> trials,
-              std::optional<std::int64_t> seed, int threads, const std::string& out) {
+              std::optional<std::int64_t> seed, int threads, const std::string& out,
+              const std::optional<std::vector<std::string>>& schemes) {
   Campaign campaign;
   std::string why;
   if (!LoadRunCampaign({campaign_path, trials, seed, threads}, &campaign, &why)) {
     throw py::value_error(why);
   }
+  if (schemes) OverrideSchemes(*schemes, &campaign);
+  std::vector<std::string> labels;
+  for (const SchemeConfig& sc : campaign.schemes) labels.push_back(sc.Label());
+  nlohmann::json python_planners = PythonPlannerSources(labels);
   std::atomic<int> stop{0};
   RunOptions options;
   options.threads = threads;
@@ -92,6 +126,7 @@ py::tuple Run(const std::string& campaign_path, std::optional<std::int64_t> tria
   RunStatus status = RunStatus::kOk;
   CallInterruptibly([&] { status = RunCampaign(campaign, options, &summary, &why); }, &stop);
   if (status == RunStatus::kInvalid) throw py::value_error(why);
+  summary.python_planners = std::move(python_planners);
   std::string csv;
   nlohmann::json meta;
   bool written = true;
@@ -123,10 +158,12 @@ PYBIND11_MODULE(_bisac, m) {
     return d;
   });
   m.def("eval", &bp::Eval, py::arg("u"), py::arg("q1"), py::arg("q2"), py::arg("eps"),
-        py::arg("gamma_c_db"), py::arg("pt_dbm"), py::arg("scenario_path"), py::arg("overrides"));
+        py::arg("gamma_c_db"), py::arg("pt_dbm"), py::arg("scenario_path"), py::arg("overrides"),
+        py::arg("objective"), py::arg("mpp"));
   m.def("episode", &bp::EpisodeTrace, py::arg("scheme"), py::arg("fixed"), py::arg("seed"),
         py::arg("trial"), py::arg("gamma_c_db"), py::arg("pt_dbm"), py::arg("scenario_path"),
         py::arg("overrides"));
   m.def("run", &bp::Run, py::arg("campaign"), py::arg("trials"), py::arg("seed"),
-        py::arg("threads"), py::arg("out"));
+        py::arg("threads"), py::arg("out"), py::arg("schemes"));
+  bp::DefinePythonPlanners(m);
 }

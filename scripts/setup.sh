@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs, with apt-get, the Debian 12 packages bisac needs that are not there yet.
 # Idempotent: it asks dpkg first and installs only what is missing, saying what.
+# `setup.sh --tests` also installs what only the tests need (the test command,
+# scripts/test.sh, passes it); the main job's build and runs never need those.
 set -euo pipefail
 
 PACKAGES=(
@@ -23,6 +25,16 @@ PACKAGES=(
   pybind11-dev python3-dev  # the Python module `bisac` (python/, issue 14)
   python3-numpy python3-pytest  # its arrays and its tests
 )
+# Tests only: Jupyter, to execute examples/notebooks/tour.ipynb (nbclient runs
+# it in an ipykernel kernel; nbformat reads it).
+TEST_PACKAGES=(
+  python3-nbclient python3-ipykernel python3-nbformat
+)
+if [ "${1:-}" = "--tests" ]; then
+  PACKAGES+=("${TEST_PACKAGES[@]}")
+elif [ $# -gt 0 ]; then
+  echo "setup: error: unknown argument '$1' (allowed: --tests)" >&2; exit 2
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

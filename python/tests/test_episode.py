@@ -51,7 +51,9 @@ def test_bad_argument_raises_the_command_lines_message(tmp_path, kwargs, args):
     call = {"scheme": "maneuverable", **kwargs}
     with pytest.raises(ValueError) as e:
         bisac.episode(call.pop("scheme"), **call)
-    assert str(e.value) == want
+    # The same message, naming the Python argument instead of the option.
+    assert str(e.value) == want.replace(args[0], next(iter(kwargs)))
+    assert "--" not in str(e.value)
 
 
 def test_gil_is_released_while_an_episode_runs():

@@ -58,7 +58,9 @@ def test_bad_argument_raises_the_command_lines_message(kwargs, args):
     want = cli_error("eval", *[t for kv in cli_args.items() for t in kv])
     with pytest.raises(ValueError) as e:
         bisac.eval(call.pop("u"), call.pop("q1"), call.pop("q2"), **call)
-    assert str(e.value) == want
+    # The same message, naming the Python argument instead of the option.
+    assert str(e.value) == want.replace(args[0], next(iter(kwargs)))
+    assert "--" not in str(e.value)
 
 
 @pytest.mark.parametrize("fields, toml", [
@@ -84,3 +86,29 @@ def test_bad_scenario_field_raises_the_files_message(scenario_file, fields, toml
 def test_scenario_of_another_type_is_a_type_error():
     with pytest.raises(TypeError, match="dict of scenario fields or a path"):
         bisac.eval(U, Q1, Q2, scenario=42)
+
+
+def test_objective_and_mpp_are_the_command_lines():
+    mpp = np.array([[4.0, 0.5], [0.5, 9.0]])
+    want = cli_eval("--u", "100,100", "--q1", "140,100", "--q2", "120,200", "--objective", "pcrb",
+                    "--mpp", "4.0,0.5,9.0")
+    assert bisac.eval(U, Q1, Q2, objective="pcrb", mpp=mpp) == want
+    assert bisac.eval(U, Q1, Q2, objective="pcrb", mpp=(4.0, 0.5, 9.0)) == want
+    assert want["objective_value_m2"] == want["pcrb_m2"] < want["crb_m2"]
+    with pytest.raises(ValueError) as e:
+        bisac.eval(U, Q1, Q2, objective="pcrb")
+    assert str(e.value) == "objective = 'pcrb': needs mpp XX,XY,YY (the position block of M[n|n-1])"
+
+
+def test_namespace_holds_only_the_api():
+    public = sorted(n for n in dir(bisac) if not n.startswith("_"))
+    assert public == sorted(bisac.__all__)
+    assert set(bisac.__all__) == {"eval", "episode", "run", "build_info", "RunSummary",
+                                  "register_planner", "schemes", "SlotContext"}
+
+
+def test_docstrings_list_every_builtin_scheme():
+    assert len(bisac.schemes()) == 6  # this process registers nothing: the built-in ones
+    for name in bisac.schemes():
+        for doc in (bisac.__doc__, bisac.episode.__doc__, bisac.run.__doc__, bisac.schemes.__doc__):
+            assert name in doc, name

@@ -54,7 +54,9 @@ def test_bad_argument_raises_the_command_lines_message(kwargs, args):
     want = cli_error("run", SMOKE, *args)
     with pytest.raises(ValueError) as e:
         bisac.run(SMOKE, **kwargs)
-    assert str(e.value) == want
+    # The same message, naming the Python argument instead of the option.
+    assert str(e.value) == want.replace(args[0], next(iter(kwargs)))
+    assert "--" not in str(e.value)
 
 
 def test_bad_campaign_raises_the_command_lines_message(tmp_path):
