@@ -149,10 +149,8 @@ class SlotContext {
 };
 
 py::array_t<double> Vec2Array(const Vec2& v) {
-  py::array_t<double> a(2);
-  a.mutable_at(0) = v.x();
-  a.mutable_at(1) = v.y();
-  return a;
+  const double xy[2] = {v.x(), v.y()};
+  return py::array_t<double>(2, xy);  // a copy
 }
 
 py::array_t<double> Cov4Array(const Cov4& m) {
@@ -173,28 +171,51 @@ Vec2 ToVec2(const py::handle& v, const char* what) {
   return Vec2(s[0].cast<double>(), s[1].cast<double>());
 }
 
+// One returned position: a float64 numpy array of two (the usual answer,
+// read in place) or any sequence of two numbers; nullopt otherwise.
+std::optional<Vec2> ReturnedPosition(const py::handle& e) {
+  if (py::array_t<double>::check_(e)) {
+    const auto a = py::reinterpret_borrow<py::array_t<double>>(e);
+    if (a.ndim() != 1 || a.shape(0) != 2) return std::nullopt;
+    return Vec2(a.at(0), a.at(1));
+  }
+  if (!py::isinstance<py::sequence>(e) || py::isinstance<py::str>(e)) return std::nullopt;
+  const auto xy = py::reinterpret_borrow<py::sequence>(e);
+  if (py::len(xy) != 2) return std::nullopt;
+  return Vec2(xy[0].cast<double>(), xy[1].cast<double>());
+}
+
 // The planner's return value as q[n]; nullopt unless it is two finite 2-vectors.
 std::optional<UavPair> ReturnedPositions(const py::handle& result) {
   try {
     if (!py::isinstance<py::sequence>(result) || py::isinstance<py::str>(result)) return std::nullopt;
-    const py::sequence pair = py::reinterpret_borrow<py::sequence>(result);
+    const auto pair = py::reinterpret_borrow<py::sequence>(result);
     if (py::len(pair) != 2) return std::nullopt;
-    Vec2 q[2];
-    for (int m = 0; m < 2; ++m) {
-      const py::object e = pair[m];
-      if (!py::isinstance<py::sequence>(e) || py::isinstance<py::str>(e)) return std::nullopt;
-      const py::sequence xy = py::reinterpret_borrow<py::sequence>(e);
-      if (py::len(xy) != 2) return std::nullopt;
-      q[m] = Vec2(xy[0].cast<double>(), xy[1].cast<double>());
-      if (!q[m].allFinite()) return std::nullopt;
-    }
-    return UavPair{q[0], q[1]};
+    const std::optional<Vec2> q1 = ReturnedPosition(pair[0]);
+    const std::optional<Vec2> q2 = q1 ? ReturnedPosition(pair[1]) : std::nullopt;
+    if (!q2 || !q1->allFinite() || !q2->allFinite()) return std::nullopt;
+    return UavPair{*q1, *q2};
   } catch (const py::error_already_set&) {
     return std::nullopt;
   } catch (const py::cast_error&) {
     return std::nullopt;
   }
 }
+
+// A runner thread's Python thread state, kept from its first planner call to
+// the thread's end: pybind11's gil_scoped_acquire on a thread without one
+// creates it and deletes it again at every call (tens of microseconds).
+struct KeptThreadState {
+  KeptThreadState() {
+    py::gil_scoped_acquire gil;
+    gil.inc_ref();
+  }
+  ~KeptThreadState() {
+    if (Py_IsInitialized() == 0) return;
+    py::gil_scoped_acquire gil;
+    gil.dec_ref();
+  }
+};
 
 std::string Where(const std::string& name, const PlannerContext& c) {
   return "planner '" + name + "' at trial " + std::to_string(c.trial) + ", slot " +
@@ -241,6 +262,7 @@ class PythonPlanner : public Planner {
   UavPair Plan(const PlannerContext& c, PlannerSummary* summary) const override {
     const auto start = std::chrono::steady_clock::now();
     UavPair q;
+    thread_local const KeptThreadState kept;
     {
       const py::gil_scoped_acquire gil;
       py::object result;

@@ -124,7 +124,8 @@ if(BISAC_TEST_PYTHON3)
   foreach(page IN LISTS BISAC_DOCS_PAGES)
     string(REGEX REPLACE "[/.]" "_" name "${page}")
     add_test(NAME docs_commands.${name} COMMAND ${BISAC_DOCS_TEST} --page ${page})
-    set_tests_properties(docs_commands.${name} PROPERTIES SKIP_RETURN_CODE 77 LABELS docs)
+    # A listed page that is missing fails (77 is not a skip here): nothing vanishes silently.
+    set_tests_properties(docs_commands.${name} PROPERTIES LABELS docs)
   endforeach()
   add_test(NAME docs_commands.unlisted COMMAND ${BISAC_DOCS_TEST} --unlisted ${BISAC_DOCS_PAGES})
   set_tests_properties(docs_commands.unlisted PROPERTIES SKIP_RETURN_CODE 77 LABELS docs)
@@ -155,13 +156,27 @@ set_tests_properties(install_consumer_test PROPERTIES TIMEOUT 300)
 # The Python module (issue 14): python/tests/test_*.py under pytest, with the
 # interpreter the module was built for (Debian's python3, python/CMakeLists.txt).
 if(TARGET bisac_python)
-  foreach(suite eval episode run examples planner installed)
+  foreach(suite eval episode run examples planner installed notebook)
     add_test(NAME python_${suite}_test
              COMMAND ${BISAC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${PROJECT_SOURCE_DIR}/python/tests/test_${suite}.py)
     set_tests_properties(python_${suite}_test PROPERTIES TIMEOUT 600 ENVIRONMENT
-      "PYTHONPATH=${BISAC_PYTHON_DIR};BISAC_BINARY=$<TARGET_FILE:bisac>;BISAC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+      "PYTHONPATH=${BISAC_PYTHON_DIR};BISAC_BINARY=$<TARGET_FILE:bisac>;BISAC_SOURCE_DIR=${PROJECT_SOURCE_DIR};BISAC_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
+endif()
+# What the set-up installed (pybind11, Jupyter) must not vanish from the suite: a
+# failure, not a skip, when the module was not built or the notebook kernel is missing.
+if(BISAC_TEST_PYTHON3)
+  if(TARGET bisac_python)
+    set(BISAC_SETUP_PYTHON_MODULE ON)
+  elseif(NOT BISAC_BUILD_PYTHON OR BISAC_SANITIZE OR BISAC_BUILD_FUZZERS)
+    set(BISAC_SETUP_PYTHON_MODULE LEFT_OUT)  # left out on purpose (top-level CMakeLists.txt)
+  else()
+    set(BISAC_SETUP_PYTHON_MODULE OFF)
+  endif()
+  add_test(NAME setup_complete_test
+           COMMAND ${BISAC_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/setup_complete_test.py
+                   --python-module ${BISAC_SETUP_PYTHON_MODULE} --python "${BISAC_PYTHON_EXECUTABLE}")
 endif()
 # Checkpoints and --resume (issue 15).
 bisac_add_test(checkpoint_test)

@@ -42,24 +42,48 @@ snr_threshold_db = [25.0, 38.0]
 # A margin that is +inf (no bound on that side) as a large finite number:
 # SLSQP needs finite constraint values.
 BIG_M = 1e6
+# Met by this much inside SLSQP, so that its last iterate meets each constraint
+# to the scoring tolerance (1e-9 relative) too.
+SAFETY_M = 1e-6
+NAMES = ("mobility1_m", "mobility2_m", "separation_m", "snr_m")
+
+
+def forward_jacobian(f, x, h=1e-6):
+    """d f / d x by forward differences (cheaper than scipy's own for 4 variables)."""
+    f0 = np.atleast_1d(f(x))
+    jac = np.empty((f0.size, x.size))
+    for k in range(x.size):
+        xk = x.copy()
+        xk[k] += h
+        jac[:, k] = (np.atleast_1d(f(xk)) - f0) / h
+    return jac
 
 
 def slsqp(ctx):
-    """q[n] by SLSQP on the slot problem, from q[n-1]; q[n-1] if it fails."""
+    """q[n] by SLSQP on the slot problem, from q[n-1]. The SNR constraint is
+    left out where UAV-1 cannot reach its disc this slot (the miss is then
+    scored, as for every planner); q[n-1] is kept when SLSQP ends worse."""
     x0 = np.concatenate([ctx.q1_prev, ctx.q2_prev])
+    r_max = ctx.robust_radius_m
+    reach = np.linalg.norm(ctx.q1_prev - ctx.u_hat) - ctx.max_step_m
+    names = NAMES if r_max >= reach else NAMES[:3]  # NaN (no distance meets it): False
 
     def objective(x):
         return ctx.objective(x[:2], x[2:])
 
     def margins(x):
-        return np.minimum(list(ctx.margins(x[:2], x[2:]).values()), BIG_M)
+        m = ctx.margins(x[:2], x[2:])
+        return np.minimum([m[name] for name in names], BIG_M) - SAFETY_M
 
-    result = minimize(objective, x0, method="SLSQP",
-                      constraints=[{"type": "ineq", "fun": margins}],
+    result = minimize(objective, x0, jac=lambda x: forward_jacobian(objective, x)[0],
+                      method="SLSQP",
+                      constraints=[{"type": "ineq", "fun": margins,
+                                    "jac": lambda x: forward_jacobian(margins, x)}],
                       options={"maxiter": 100, "ftol": 1e-10})
-    x = result.x if np.all(np.isfinite(result.x)) else x0
-    if objective(x) > objective(x0) and np.all(margins(x0) >= 0):
-        x = x0  # never worse than holding a feasible position
+    x = result.x
+    ok = np.all(np.isfinite(x)) and np.all(margins(x) >= -SAFETY_M)
+    if not ok or (np.all(margins(x0) >= -SAFETY_M) and objective(x) > objective(x0)):
+        x = x0
     return x[:2], x[2:]
 
 
@@ -72,7 +96,8 @@ def main():
         with open(campaign, "w") as f:
             f.write(CAMPAIGN.format(trials=TRIALS))
         out = os.path.join(tmp, "out")
-        s = bisac.run(campaign, threads=2, out=out)
+        # One thread: a Python planner holds the GIL, so its time per slot is its own.
+        s = bisac.run(campaign, threads=1, out=out)
         timing = np.genfromtxt(os.path.join(out, "timing.csv"), delimiter=",", names=True,
                                dtype=None, encoding="utf-8")
     print(f"{TRIALS} trials per gamma_c, seed 1, psi {s.psi:g}, {s.meta['campaign']['scenario']['num_slots']} slots; "
