@@ -397,29 +397,43 @@ std::shared_ptr<const Planner> StoppablePlanner(std::shared_ptr<const Planner> p
 }
 
 void DefinePythonPlanners(py::module_& m) {
-  py::class_<SlotContext, std::shared_ptr<SlotContext>>(m, "SlotContext")
-      .def_property_readonly("trial", [](const SlotContext& x) { return x.context().trial; })
-      .def_property_readonly("slot", [](const SlotContext& x) { return x.context().slot; })
-      .def_property_readonly("u_hat", [](const SlotContext& x) { return Vec2Array(x.context().u_hat); })
-      .def_property_readonly("m_pred", [](const SlotContext& x) { return Cov4Array(x.context().m_pred); })
-      .def_property_readonly("eps", [](const SlotContext& x) { return x.context().eps; })
-      .def_property_readonly("q1_prev", [](const SlotContext& x) { return Vec2Array(x.context().previous.q1); })
-      .def_property_readonly("q2_prev", [](const SlotContext& x) { return Vec2Array(x.context().previous.q2); })
-      .def_property_readonly("scenario", &SlotContext::ScenarioDict)
+  py::class_<SlotContext, std::shared_ptr<SlotContext>>(
+      m, "SlotContext",
+      "What a Python planner is given at slot n >= 2 (bisac.register_planner): the slot's "
+      "prediction and previous positions, the scenario, and helpers that evaluate this slot's "
+      "problem (eq. 23a-d) with the C++ slot evaluator. Valid only during the call.")
+      .def_property_readonly("trial", [](const SlotContext& x) { return x.context().trial; }, "the trial of the episode (0-based)")
+      .def_property_readonly("slot", [](const SlotContext& x) { return x.context().slot; }, "n, the slot being planned (2..num_slots)")
+      .def_property_readonly("u_hat", [](const SlotContext& x) { return Vec2Array(x.context().u_hat); }, "u_hat[n|n-1], the predicted target position (2,) [m]")
+      .def_property_readonly("m_pred", [](const SlotContext& x) { return Cov4Array(x.context().m_pred); }, "M[n|n-1], the prediction covariance (4, 4) [m^2, m^2/s, m^2/s^2]")
+      .def_property_readonly("eps", [](const SlotContext& x) { return x.context().eps; }, "eps_n, the channel-error bound (0 for a planner registered with robust=False)")
+      .def_property_readonly("q1_prev", [](const SlotContext& x) { return Vec2Array(x.context().previous.q1); }, "q1[n-1], UAV-1's previous position (2,) [m]")
+      .def_property_readonly("q2_prev", [](const SlotContext& x) { return Vec2Array(x.context().previous.q2); }, "q2[n-1], UAV-2's previous position (2,) [m]")
+      .def_property_readonly("scenario", &SlotContext::ScenarioDict,
+                             "the scenario's fields, as a dict (the keys of a scenario file)")
       .def_property_readonly("max_step_m", [](const SlotContext& x) {
         return x.scenario().max_speed_mps * x.scenario().slot_s;
-      })
-      .def_property_readonly("d_min_m", [](const SlotContext& x) { return x.scenario().min_separation_m; })
-      .def_property_readonly("robust_radius_m", &SlotContext::RobustRadius_m)
+      }, "Vmax dT, the largest move per slot [m]")
+      .def_property_readonly("d_min_m", [](const SlotContext& x) { return x.scenario().min_separation_m; }, "d_min, the least UAV separation [m]")
+      .def_property_readonly("robust_radius_m", &SlotContext::RobustRadius_m,
+                             "r_max [m] of the robust SNR disc about u_hat (UAV-1 must be within "
+                             "it horizontally); inf with gamma_c off, NaN where no distance meets it")
       .def("objective", [](const SlotContext& x, const py::object& q1, const py::object& q2) {
         return x.Objective(PairOf(q1, q2));
-      }, py::arg("q1"), py::arg("q2"))
+      }, py::arg("q1"), py::arg("q2"),
+      "The scenario's objective at (q1, q2) [m^2]: the CRB at u_hat (eq. 24), or with "
+      "objective = pcrb trace((M_pos^-1 + P)^-1).")
       .def("margins", [](const SlotContext& x, const py::object& q1, const py::object& q2) {
         return x.Margins(PairOf(q1, q2));
-      }, py::arg("q1"), py::arg("q2"))
+      }, py::arg("q1"), py::arg("q2"),
+      "{mobility1_m, mobility2_m, separation_m, snr_m}: signed margins [m] of the slot's "
+      "constraints at (q1, q2), > 0 met by that much, < 0 missed (inf: no bound); hand them to "
+      "an optimizer as inequality constraints.")
       .def("violations", [](const SlotContext& x, const py::object& q1, const py::object& q2) {
         return x.Violations(PairOf(q1, q2));
-      }, py::arg("q1"), py::arg("q2"));
+      }, py::arg("q1"), py::arg("q2"),
+      "The C++ slot evaluator's SlotViolations at (q1, q2): mobility1_m, mobility2_m, "
+      "separation_m, snr_m (each max(0, -margin)) [m], snr_met, snr_margin_db.");
   m.def("register_planner", &RegisterPythonPlanner, py::arg("name"), py::arg("fn"),
         py::arg("robust"), py::arg("description"));
   m.def("schemes", &Schemes);

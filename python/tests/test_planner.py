@@ -90,6 +90,7 @@ def contexts(scheme_fn, scenario, slots=6, seed=2):
 
     bisac.register_planner("recorder", record)
     bisac.episode("recorder", seed=seed, scenario={"num_slots": slots, **scenario})
+    assert [c.slot for c in seen] == list(range(2, slots + 1))
     return seen
 
 
