@@ -11,6 +11,7 @@ add_library(bisac_montecarlo STATIC
   pcrb.cc
   progress.cc
   psi_calibration.cc
+  report_command.cc
   runner.cc
   scenario_file.cc
   scheme_statistics.cc

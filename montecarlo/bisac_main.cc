@@ -31,6 +31,7 @@
 #include "montecarlo/eval_command.h"
 #include "montecarlo/progress.h"
 #include "montecarlo/psi_calibration.h"
+#include "montecarlo/report_command.h"
 #include "montecarlo/runner.h"
 #include "montecarlo/scenario_file.h"
 #include "montecarlo/signals.h"
@@ -211,7 +212,16 @@ int main(int argc, char** argv) {
                   "interrupted (default 30; fractions allowed; 0: no checkpoint)");
   run->add_flag("--resume", run_resume, "continue from DIR's checkpoint (refused when it is of another run); "
                                         "without one, start clean");
+  bool run_report = false;
+  run->add_flag("--report", run_report, "then draw DIR/report/: figures and index.html (as `bisac report DIR`)");
   run->footer(Example({"bisac run montecarlo/campaigns/smoke.toml --trials 16 --out smoke"}));
+
+  // --- report --- (montecarlo/report_command.h)
+  bisac::ReportOptions report_options;
+  CLI::App* report = app.add_subcommand("report", "figures and one HTML page of a campaign folder: DIR/report/ (Python, matplotlib)");
+  report->add_option("dir", report_options.dir, "campaign folder (summary.csv, meta.json: the output of `bisac run`)")->required();
+  report->add_flag("--quiet", report_options.quiet, "no summary line on stderr");
+  report->footer(Example({"bisac run montecarlo/campaigns/smoke.toml --trials 4 --out smoke --quiet", "bisac report smoke"}));
 
   // --- merge ---
   std::vector<std::string> merge_inputs;
@@ -308,6 +318,9 @@ int main(int argc, char** argv) {
       return Usage("run", fmt::format("--checkpoint-every = {}: must be a finite number of seconds >= 0 "
                                       "(0: no checkpoint)", run_checkpoint_s));
     }
+    if (run_report && (!run_shard.empty() || run_mpi)) {
+      return Usage("run", "--report: not with --shard or --mpi (run `bisac report DIR` on the merged folder)");
+    }
     if (!run_shard.empty() || run_mpi) {
       bisac::ClusterRunArgs cargs;
       cargs.campaign_path = campaign_path;
@@ -386,8 +399,9 @@ int main(int argc, char** argv) {
                                campaign.name, summary.points.size(), campaign.schemes.size(),
                                campaign.trials, bisac::PsiText(summary), summary.wall_s, dir);
     }
-    return 0;
+    return run_report ? bisac::ReportCommand({dir, run_quiet}, std::cerr) : 0;
   }
+  if (report->parsed()) return bisac::ReportCommand(report_options, std::cerr);
 
   if (merge->parsed()) return bisac::MergeCommand(merge_inputs, merge_out, merge_quiet);
 

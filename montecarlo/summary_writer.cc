@@ -168,6 +168,7 @@ std::vector<std::string> PsiCalibrationWarnings(const CampaignSummary& s) {
 
 nlohmann::json MetaJson(const CampaignSummary& s) {
   nlohmann::json j;
+  j["format_version"] = kCampaignFormatVersion;
   j["campaign"] = s.campaign.ToJson();
   // null (JSON has no NaN) when the points' psi differ: see points[k].psi.
   j["psi_used"] = s.psi;

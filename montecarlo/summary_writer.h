@@ -8,10 +8,11 @@
 //   trajectories.csv  trial 0 of every scheme x point, slot by slot (the
 //                     `bisac episode` trace columns, prefixed)
 //   trials.csv        one row per scheme x point x trial (per_trial = true)
-//   meta.json         the resolved campaign, psi (and its calibration), each
-//                     point's psi (and, with psi = "calibrate", its
-//                     calibration), seed, threads, trials, block size,
-//                     histogram layouts, git commit, library versions, wall time
+//   meta.json         format_version (kCampaignFormatVersion), the resolved
+//                     campaign, psi (and its calibration), each point's psi
+//                     (and, with psi = "calibrate", its calibration), seed,
+//                     threads, trials, block size, histogram layouts, git
+//                     commit, library versions, wall time
 #ifndef BISAC_MONTECARLO_SUMMARY_WRITER_H_
 #define BISAC_MONTECARLO_SUMMARY_WRITER_H_
 
@@ -23,6 +24,11 @@
 #include "montecarlo/runner.h"
 
 namespace bisac {
+
+// meta.json's "format_version": the layout of a campaign folder's files (summary.csv's
+// columns and their meaning, meta.json's keys). Adding a column or a key keeps it; changing
+// or removing one raises it, and a reader (bisac report) refuses a version it does not know.
+inline constexpr int kCampaignFormatVersion = 1;
 
 // The summary.csv header: scheme,fixed,<sweep keys>,slot,<statistics>,psi_used.
 std::string SummaryCsvHeader(const CampaignSummary& s);

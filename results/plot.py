@@ -36,10 +36,11 @@ LABELS = {
 }
 
 
-# One colour per scheme in every figure. The non-robust ablation coincides
+# One colour per scheme in every figure (figstyle.scheme_color: the same in
+# `bisac report`). The non-robust ablation coincides
 # with the robust scheme wherever the SNR constraint is inactive: dashed, so
 # both stay visible.
-COLORS = {s: f"C{i}" for i, s in enumerate(SCHEMES)}
+COLORS = {s: figstyle.scheme_color(s) for s in SCHEMES}
 STYLE = {"non_robust": {"ls": "--", "marker": "x"}}
 
 

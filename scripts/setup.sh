@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs, with apt-get, the Debian 12 packages bisac needs that are not there yet.
 # Idempotent: it asks dpkg first and installs only what is missing, saying what.
+#
+#   bash scripts/setup.sh           the main job's packages (build, run, figures)
+#   bash scripts/setup.sh --tests   those and the test command's own (scripts/test.sh)
 set -euo pipefail
 
 PACKAGES=(
@@ -23,6 +26,15 @@ PACKAGES=(
   pybind11-dev python3-dev  # the Python module `bisac` (python/, issue 14)
   python3-numpy python3-pytest  # its arrays and its tests
 )
+# Only the test command needs these (scripts/test.sh passes --tests).
+TEST_PACKAGES=(
+  chromium                 # headless browser: renders `bisac report`'s index.html (tests/report_browser_test.py)
+)
+case "${1:-}" in
+  "") ;;
+  --tests) PACKAGES+=("${TEST_PACKAGES[@]}") ;;
+  *) echo "setup: error: unknown argument '$1' (allowed: --tests)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do

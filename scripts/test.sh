@@ -2,7 +2,7 @@
 # Installs what is missing, builds, and runs every test (the README's test command).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh --tests  # also the test-only packages (chromium for the report page)
 # Everything ctest runs, not bench/ (its scripts build it); Ninja for new build folders
 # (scripts/build.sh; issue 11, item 5: build cost).
 BISAC_BUILD_TARGET=bisac_test_programs bash scripts/build.sh

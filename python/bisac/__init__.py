@@ -6,6 +6,10 @@ own code paths, so the numbers are the command line's, bit for bit.
     bisac.eval((100, 100), (140, 100), (120, 200))["crb_m2"]
     trace = bisac.episode("maneuverable", gamma_c_db=25)     # dict of numpy arrays
     summary = bisac.run("montecarlo/campaigns/smoke.toml", trials=4)
+    bisac.report("results/smoke")        # figures + index.html of a campaign folder
+
+bisac.report and bisac.figstyle are pure Python (matplotlib): they import
+without the compiled extension _bisac, which the other functions need.
 
 Arguments are checked by the command line's checks: a bad one raises
 ValueError with the command line's message (which names the command-line
@@ -21,10 +25,34 @@ import os
 
 import numpy as np
 
-from . import _bisac
 
-__version__ = _bisac.__version__
-__all__ = ["eval", "episode", "run", "build_info", "RunSummary"]
+class _Missing:
+    """Stands for the compiled extension where it is not importable."""
+
+    def __init__(self, error):
+        self.error = error
+
+    def __getattr__(self, name):
+        raise ImportError(f"bisac.{name} needs the compiled extension bisac._bisac, which is not "
+                          f"importable here ({self.error}); build it (cmake --build build --target "
+                          "bisac_python) and put build/python on PYTHONPATH")
+
+
+try:
+    from . import _bisac
+except ImportError as _error:  # e.g. the source tree's python/: bisac.report still draws
+    _bisac = _Missing(_error)
+
+__version__ = "unknown" if isinstance(_bisac, _Missing) else _bisac.__version__
+__all__ = ["eval", "episode", "run", "build_info", "RunSummary", "report"]
+
+
+def __getattr__(name):
+    """bisac.report (the submodule, callable: bisac.report(dir)) on first use."""
+    if name == "report":
+        import importlib
+        return importlib.import_module(".report", __name__)
+    raise AttributeError(f"module 'bisac' has no attribute {name!r}")
 
 
 def build_info():
@@ -117,13 +145,19 @@ class RunSummary(dict):
         self.meta = meta
 
 
-def run(campaign, *, trials=None, seed=None, threads=2, out=None):
+def run(campaign, *, trials=None, seed=None, threads=2, out=None, report=False):
     """Runs a campaign TOML file as `bisac run` does and returns its
     RunSummary. trials / seed override the campaign's; threads: OpenMP threads
     (results do not depend on it); out: a folder to write summary.csv,
     timing.csv, trajectories.csv and meta.json into (default: nothing is
-    written). The GIL is released while it runs; Ctrl-C stops it
-    (KeyboardInterrupt) within about one trial."""
+    written); report: then also draw OUT/report/ (bisac.report(out)). The GIL
+    is released while it runs; Ctrl-C stops it (KeyboardInterrupt) within
+    about one trial."""
+    if report and out is None:
+        raise ValueError("report=True: needs out= (the folder the report reads and is written into)")
     csv_text, meta, psi = _bisac.run(os.fspath(campaign), trials, seed, threads,
                                      "" if out is None else os.fspath(out))
+    if report:
+        from . import report as _report
+        _report.report(out)
     return RunSummary(_columns(csv_text), psi, meta)
