@@ -195,3 +195,25 @@ bisac_add_test(sca_surrogate_test)
 bisac_add_test(slot_problem_test)
 # The basin check's screen against the brute-force reference (issue 11).
 bisac_add_test(sca_starts_test)
+# `bisac report` (the Python package's bisac.report, run by the bisac binary with Debian's
+# python3): bad folders and set-ups exit 2 saying what is wrong; the page renders in headless
+# Chromium with every table, image and number (Debian's chromium, installed by the test
+# command's set-up, scripts/setup.sh --tests: its absence fails the test). Screenshots stay in
+# build/tests/report_browser/.
+if(BISAC_TEST_PYTHON3)
+  add_test(NAME report_errors_test
+           COMMAND ${BISAC_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/report_errors_test.py
+                   --bisac $<TARGET_FILE:bisac> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/report_errors)
+  add_test(NAME report_browser_test
+           COMMAND ${BISAC_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.py
+                   --bisac $<TARGET_FILE:bisac> --work ${CMAKE_CURRENT_BINARY_DIR}/report_browser)
+  set_tests_properties(report_errors_test report_browser_test PROPERTIES TIMEOUT 900)
+endif()
+if(TARGET bisac_python)
+  add_test(NAME python_report_test
+           COMMAND ${BISAC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${PROJECT_SOURCE_DIR}/python/tests/test_report.py)
+  set_tests_properties(python_report_test PROPERTIES TIMEOUT 900 ENVIRONMENT
+    "PYTHONPATH=${BISAC_PYTHON_DIR};BISAC_BINARY=$<TARGET_FILE:bisac>;BISAC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
