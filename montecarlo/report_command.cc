@@ -98,6 +98,26 @@ bool HoldsPackage(const std::string& dir) {
   return fs::is_regular_file(fs::path(dir) / "bisac" / "report" / "__main__.py", ec);
 }
 
+// What is missing to draw, or "": no python3, no matplotlib, no package (both said when both).
+std::string MissingText(const std::vector<std::string>& pythons, const std::string& python,
+                        const std::vector<std::string>& dirs, bool has_package) {
+  std::string missing;
+  if (pythons.empty()) {
+    missing = "no python3 found (/usr/bin/python3, PATH, /usr/local/bin/python3; "
+              "Debian: apt-get install python3 python3-matplotlib)";
+  } else if (python.empty()) {
+    missing = fmt::format("matplotlib is missing: {} cannot import matplotlib (Debian: apt-get "
+                          "install python3-matplotlib; scripts/setup.sh installs it)",
+                          fmt::join(pythons, ", "));
+  }
+  if (!has_package) {
+    missing += fmt::format("{}the Python package bisac (bisac/report/) is missing: not in {} "
+                           "(build it: cmake --build build; or install: cmake --install build)",
+                           missing.empty() ? "" : "; ", fmt::join(dirs, ", "));
+  }
+  return missing;
+}
+
 }  // namespace
 
 std::vector<std::string> ReportPythonCandidates() {
@@ -154,20 +174,7 @@ int ReportCommand(const ReportOptions& options, std::ostream& err) {
   }
   const std::vector<std::string> dirs = ReportPackageDirs(ExecutablePath());
   const auto package = std::find_if(dirs.begin(), dirs.end(), HoldsPackage);
-  std::string missing;
-  if (pythons.empty()) {
-    missing = "no python3 found (/usr/bin/python3, PATH, /usr/local/bin/python3; "
-              "Debian: apt-get install python3 python3-matplotlib)";
-  } else if (python.empty()) {
-    missing = fmt::format("matplotlib is missing: {} cannot import matplotlib (Debian: apt-get "
-                          "install python3-matplotlib; scripts/setup.sh installs it)",
-                          fmt::join(pythons, ", "));
-  }
-  if (package == dirs.end()) {
-    missing += fmt::format("{}the Python package bisac (bisac/report/) is missing: not in {} "
-                           "(build it: cmake --build build; or install: cmake --install build)",
-                           missing.empty() ? "" : "; ", fmt::join(dirs, ", "));
-  }
+  const std::string missing = MissingText(pythons, python, dirs, package != dirs.end());
   if (!missing.empty()) return fail(missing);
   std::vector<std::string> args = {python, "-m", "bisac.report", options.dir, "--prog", "bisac report"};
   if (options.quiet) args.push_back("--quiet");

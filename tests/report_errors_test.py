@@ -170,6 +170,32 @@ class ReportErrors(unittest.TestCase):
         self.assertEqual(r.returncode, 2)
         self.assertIn("python3 -m bisac.report: error: ", r.stderr)
 
+    def test_three_keys_give_one_figure_per_value_of_the_third(self):
+        toml = os.path.join(self.work, "three.toml")
+        with open(toml, "w") as f:
+            f.write(CAMPAIGN + "[sweep]\ntx_power_dbm = [35, 40]\ntracker = [\"ekf\", \"iekf\"]\n"
+                    "objective = [\"crb\", \"pcrb\"]\nnum_tx_antennas = [16]\n")
+        d = os.path.join(self.work, "three")
+        r = run(ARGS.bisac, "run", toml, "--out", d, "--quiet")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        code = ("import sys; from bisac.report import Folder; from bisac.report.figures import "
+                "sweep_layouts, Axis; f = Folder.load(sys.argv[1]); "
+                "print(repr([(x, p, sorted(r.items())) for x, p, r in sweep_layouts(f)])); "
+                "print(repr(Axis('tx_power_dbm', ['off', '35', '40']).labels()))")
+        r = run(sys.executable, "-c", code, d, env=dict(os.environ, PYTHONPATH=os.path.join(
+            ARGS.source, "python")))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        layouts, labels = (eval(line) for line in r.stdout.strip().splitlines())
+        one = [("num_tx_antennas", "16")]  # a key of one value: fixed, in no name
+        self.assertEqual(layouts, [
+            ("tx_power_dbm", "tracker", [("num_tx_antennas", "16"), ("objective", "crb")]),
+            ("tx_power_dbm", "tracker", [("num_tx_antennas", "16"), ("objective", "pcrb")]),
+            ("tracker", "tx_power_dbm", one + [("objective", "crb")]),
+            ("tracker", "tx_power_dbm", one + [("objective", "pcrb")]),
+            ("objective", "tx_power_dbm", one + [("tracker", "ekf")]),
+            ("objective", "tx_power_dbm", one + [("tracker", "iekf")])])
+        self.assertEqual(labels, ["off", "35", "40"])
+
 
 def main():
     global ARGS
