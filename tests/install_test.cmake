@@ -6,7 +6,8 @@
 #   3. its "crb_m2 <value>" must equal, digit for digit, the crb_m2 that the
 #      installed `bisac eval --u 100,100 --q1 140,100 --q2 120,200` prints
 #      (both are the shortest text that reads back to the double);
-#   4. with PYTHON set, the installed Python package gives the same value.
+#   4. with PYTHON set, the installed Python package gives the same value, and
+#      the installed `bisac report` draws a campaign folder with it.
 # Arguments (-D): BUILD_DIR, SOURCE_DIR, WORK_DIR, LIBDIR (CMAKE_INSTALL_LIBDIR),
 # CXX_COMPILER, CXX_LAUNCHER, PYTHON (optional).
 cmake_minimum_required(VERSION 3.25)
@@ -72,4 +73,19 @@ if(PYTHON)
                         "bisac eval ${cli_value}")
   endif()
   message(STATUS "install_test: the installed Python module gives the same crb_m2")
+endif()
+
+# The installed `bisac report` draws with the installed package beside it
+# (P/lib/python3.*/site-packages/bisac/report), PYTHONPATH unset.
+if(PYTHON)
+  file(WRITE "${WORK_DIR}/one.toml"
+       "trials = 2\nseed = 5\npsi = 3e-7\nschemes = [\"maneuverable\"]\n[scenario]\nnum_slots = 3\n")
+  run_checked("the installed bisac run" "${prefix}/bin/bisac" run "${WORK_DIR}/one.toml"
+              --out "${WORK_DIR}/one" --quiet)
+  run_checked("the installed bisac report" ${CMAKE_COMMAND} -E env --unset=PYTHONPATH
+              "${prefix}/bin/bisac" report "${WORK_DIR}/one" --quiet)
+  if(NOT EXISTS "${WORK_DIR}/one/report/index.html" OR NOT EXISTS "${WORK_DIR}/one/report/slots_p01.pdf")
+    message(FATAL_ERROR "install_test: the installed bisac report wrote no index.html or figure")
+  endif()
+  message(STATUS "install_test: the installed bisac report drew its page")
 endif()
