@@ -259,6 +259,13 @@ def notes(folder):
         out.append("No sweep: the per-slot figures only.")
     if not folder.calibrated():
         out.append("ψ was given, not calibrated: no coverage figure (the table has the coverage).")
+    files = {"trajectories.csv": "trial 0's trajectories",
+             "timing.csv": "solver wall times, which differ from run to run",
+             "trials.csv": "one row per trial"}
+    held = [f"{n} ({what})" for n, what in files.items()
+            if os.path.isfile(os.path.join(folder.path, n))]
+    if held:
+        out.append("Not drawn, beside summary.csv in the folder: " + "; ".join(held) + ".")
     return "".join(f"<p class=\"note\">{esc(n)}</p>" for n in out)
 
 
