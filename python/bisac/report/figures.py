@@ -98,7 +98,7 @@ class Axis:
 KEY_LABELS = {
     "snr_threshold_db": "SNR threshold $\\gamma_c$ [dB]",
     "tx_power_dbm": "transmit power $P_t$ [dBm]",
-    "psi": "$\\psi$ [|$\\Delta h$| per unit |$M$|$_F$]",
+    "psi": "channel-error scale $\\psi$ ($\\epsilon = \\psi\\,|M|_F$)",
     "num_slots": "slots $N$",
     "confidence_p": "confidence $p$",
 }
