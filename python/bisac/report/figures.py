@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import matplotlib.pyplot as plt
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
 
 from .. import figstyle
 from .folder import to_float
@@ -86,7 +87,10 @@ class Axis:
     def decorate(self, ax, label):
         ticks = self.labels()
         ax.set_xticks([self.x[v] for v in ticks])
-        ax.set_xticklabels(ticks)
+        if sum(len(t) for t in ticks) > 24:  # long category names: slanted, not overlapping
+            ax.set_xticklabels(ticks, rotation=30, ha="right", rotation_mode="anchor")
+        else:
+            ax.set_xticklabels(ticks)
         ax.set_xlabel(label)
         lo, hi = min(self.x.values()), max(self.x.values())
         pad = 0.5 * self.step if self.categorical else 0.08 * max(hi - lo, self.step)
@@ -432,6 +436,7 @@ def _slot_panel(ax, folder, scheme, point):
     ax.plot(n, crb, color=color, ls=":")
     ax.set_title(scheme)
     ax.set_xlabel("slot $n$")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.grid(True, which="both", alpha=0.3)
     return [y for y, _, _ in rmse] + pcrb + crb
 
