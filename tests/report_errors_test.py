@@ -170,6 +170,12 @@ class ReportErrors(unittest.TestCase):
         self.assertEqual(r.returncode, 2)
         self.assertIn("python3 -m bisac.report: error: ", r.stderr)
 
+    def test_python_module_says_matplotlib_is_missing(self):
+        env = dict(os.environ, PYTHONPATH=os.path.join(ARGS.source, "python"))
+        r = run(sys.executable, "-S", "-m", "bisac.report", self.folder("module_nompl"), env=env)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("python3 -m bisac.report: error: matplotlib is missing", r.stderr)
+
     def test_three_keys_give_one_figure_per_value_of_the_third(self):
         toml = os.path.join(self.work, "three.toml")
         with open(toml, "w") as f:

@@ -23,7 +23,10 @@ import io
 import numbers
 import os
 
-import numpy as np
+try:
+    import numpy as np
+except ImportError:  # python3 -m bisac.report then says matplotlib (which needs numpy) is missing
+    np = None
 
 
 class _Missing:
