@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs, with apt-get, the Debian 12 packages bisac needs that are not there yet.
 # Idempotent: it asks dpkg first and installs only what is missing, saying what.
-# `setup.sh --tests` also installs what only the tests need (the test command,
-# scripts/test.sh, passes it); the main job's build and runs never need those.
+#
+#   bash scripts/setup.sh           the main job's packages (build, run, figures)
+#   bash scripts/setup.sh --tests   those and the test command's own (scripts/test.sh)
 set -euo pipefail
 
 PACKAGES=(
@@ -25,16 +26,16 @@ PACKAGES=(
   pybind11-dev python3-dev  # the Python module `bisac` (python/, issue 14)
   python3-numpy python3-pytest  # its arrays and its tests
 )
-# Tests only: Jupyter, to execute examples/notebooks/tour.ipynb (nbclient runs
-# it in an ipykernel kernel; nbformat reads it).
+# Only the test command needs these (scripts/test.sh passes --tests).
 TEST_PACKAGES=(
-  python3-nbclient python3-ipykernel python3-nbformat
+  python3-nbclient python3-ipykernel python3-nbformat  # Jupyter: executes examples/notebooks/tour.ipynb
+  chromium                 # headless browser: renders `bisac report`'s index.html (tests/report_browser_test.py)
 )
-if [ "${1:-}" = "--tests" ]; then
-  PACKAGES+=("${TEST_PACKAGES[@]}")
-elif [ $# -gt 0 ]; then
-  echo "setup: error: unknown argument '$1' (allowed: --tests)" >&2; exit 2
-fi
+case "${1:-}" in
+  "") ;;
+  --tests) PACKAGES+=("${TEST_PACKAGES[@]}") ;;
+  *) echo "setup: error: unknown argument '$1' (allowed: --tests)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do

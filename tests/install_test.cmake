@@ -14,7 +14,10 @@
 #      "maneuverable"]; its maneuverable episode trace, campaign trajectories and
 #      summary rows must equal the installed `bisac`'s byte for byte, the
 #      wall-time column solve_us aside;
-#   5. with PYTHON set, the installed Python package gives the same value.
+#   5. with PYTHON set, the installed Python package gives the same value, and
+#      the installed `bisac report` draws a campaign folder with it.
+# Arguments (-D): BUILD_DIR, SOURCE_DIR, WORK_DIR, LIBDIR (CMAKE_INSTALL_LIBDIR),
+# CXX_COMPILER, CXX_LAUNCHER, PYTHON (optional).
 cmake_minimum_required(VERSION 3.25)
 
 function(run_checked what)
@@ -84,4 +87,19 @@ if(PYTHON)
                         "bisac eval ${cli_value}")
   endif()
   message(STATUS "install_test: the installed Python module gives the same crb_m2")
+endif()
+
+# The installed `bisac report` draws with the installed package beside it
+# (P/lib/python3.*/site-packages/bisac/report), PYTHONPATH unset.
+if(PYTHON)
+  file(WRITE "${WORK_DIR}/one.toml"
+       "trials = 2\nseed = 5\npsi = 3e-7\nschemes = [\"maneuverable\"]\n[scenario]\nnum_slots = 3\n")
+  run_checked("the installed bisac run" "${prefix}/bin/bisac" run "${WORK_DIR}/one.toml"
+              --out "${WORK_DIR}/one" --quiet)
+  run_checked("the installed bisac report" ${CMAKE_COMMAND} -E env --unset=PYTHONPATH
+              "${prefix}/bin/bisac" report "${WORK_DIR}/one" --quiet)
+  if(NOT EXISTS "${WORK_DIR}/one/report/index.html" OR NOT EXISTS "${WORK_DIR}/one/report/slots_p01.pdf")
+    message(FATAL_ERROR "install_test: the installed bisac report wrote no index.html or figure")
+  endif()
+  message(STATUS "install_test: the installed bisac report drew its page")
 endif()

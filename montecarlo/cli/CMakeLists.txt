@@ -12,6 +12,7 @@ add_library(bisac_cli STATIC
   run_subcommand.cc
   merge_subcommand.cc
   calibrate_psi_subcommand.cc
+  report_subcommand.cc
 )
 add_library(bisac::cli ALIAS bisac_cli)
 # CLI11 is public: a program that adds a subcommand of its own includes <CLI/CLI.hpp>.

@@ -16,6 +16,7 @@ const std::vector<AddSubcommandFunction>& BisacSubcommands() {
   static const std::vector<AddSubcommandFunction> table = {
       AddEvalCommand, AddEpisodeCommand, AddConvergenceCommand,
       AddRunCommand,  AddMergeCommand,   AddCalibratePsiCommand,
+      AddReportCommand,
   };
   return table;
 }

@@ -53,6 +53,7 @@ Subcommand AddConvergenceCommand(CLI::App& app, const Invocation& invocation);  
 Subcommand AddRunCommand(CLI::App& app, const Invocation& invocation);          // run
 Subcommand AddMergeCommand(CLI::App& app, const Invocation& invocation);        // merge
 Subcommand AddCalibratePsiCommand(CLI::App& app, const Invocation& invocation); // calibrate-psi
+Subcommand AddReportCommand(CLI::App& app, const Invocation& invocation);       // report
 
 // The table RunCommandLine(argc, argv) uses: the functions above, in order.
 const std::vector<AddSubcommandFunction>& BisacSubcommands();

@@ -20,6 +20,7 @@
 #include "montecarlo/cli/command_line.h"
 #include "montecarlo/cli/command_support.h"
 #include "montecarlo/cluster_command.h"
+#include "montecarlo/report_command.h"
 #include "montecarlo/runner.h"
 #include "montecarlo/signals.h"
 #include "montecarlo/summary_writer.h"
@@ -38,6 +39,7 @@ struct RunCommandOptions {
   bool mpi = false;
   double checkpoint_every_s = 30.0;
   bool resume = false;
+  bool report = false;  // then `bisac report DIR` (montecarlo/report_command.h)
 };
 
 // --shard or --mpi: the blocks of this process only (montecarlo/cluster_command.h).
@@ -131,7 +133,7 @@ int RunLocally(const RunCommandOptions& o, const Campaign& campaign, const std::
                              campaign.name, summary.points.size(), campaign.schemes.size(),
                              campaign.trials, PsiText(summary), summary.wall_s, dir);
   }
-  return 0;
+  return o.report ? ReportCommand({dir, o.quiet}, std::cerr) : 0;
 }
 
 int RunRun(const RunCommandOptions& o, const Invocation& invocation) {
@@ -145,6 +147,9 @@ int RunRun(const RunCommandOptions& o, const Invocation& invocation) {
   if (!(std::isfinite(o.checkpoint_every_s) && o.checkpoint_every_s >= 0.0)) {
     return Usage("run", fmt::format("--checkpoint-every = {}: must be a finite number of seconds >= 0 "
                                     "(0: no checkpoint)", o.checkpoint_every_s));
+  }
+  if (o.report && (!o.shard.empty() || o.mpi)) {
+    return Usage("run", "--report: not with --shard or --mpi (run `bisac report DIR` on the merged folder)");
   }
   if (!o.shard.empty() || o.mpi) return RunOnCluster(o, campaign, dir, invocation);
   return RunLocally(o, campaign, dir, invocation);
@@ -172,6 +177,7 @@ Subcommand AddRunCommand(CLI::App& app, const Invocation& invocation) {
                   "interrupted (default 30; fractions allowed; 0: no checkpoint)");
   cmd->add_flag("--resume", o->resume, "continue from DIR's checkpoint (refused when it is of another run); "
                                        "without one, start clean");
+  cmd->add_flag("--report", o->report, "then draw DIR/report/: figures and index.html (as `bisac report DIR`)");
   cmd->footer(Example({"bisac run montecarlo/campaigns/smoke.toml --trials 16 --out smoke"}));
   return {cmd, [o, invocation] { return RunRun(*o, invocation); }};
 }

@@ -8,6 +8,10 @@ draws.
     bisac.eval((100, 100), (140, 100), (120, 200))["crb_m2"]
     trace = bisac.episode("maneuverable", gamma_c_db=25)     # dict of numpy arrays
     summary = bisac.run("montecarlo/campaigns/smoke.toml", trials=4)
+    bisac.report("results/smoke")        # figures + index.html of a campaign folder
+
+bisac.report and bisac.figstyle are pure Python (matplotlib): they import
+without the compiled extension _bisac, which the other functions need.
 
     def hold(ctx):                                           # a planner: ctx -> (q1, q2)
         return ctx.q1_prev, ctx.q2_prev
@@ -32,13 +36,40 @@ import numbers as _numbers
 import os as _os
 import re as _re
 
-import numpy as _np
+try:
+    import numpy as _np
+except ImportError:  # python3 -m bisac.report then says matplotlib (which needs numpy) is missing
+    _np = None
 
-from . import _bisac
 
-__version__ = _bisac.__version__
+class _Missing:
+    """Stands for the compiled extension where it is not importable."""
+
+    def __init__(self, error):
+        self.error = error
+
+    def __getattr__(self, name):
+        raise ImportError(f"bisac.{name} needs the compiled extension bisac._bisac, which is not "
+                          f"importable here ({self.error}); build it (cmake --build build --target "
+                          "bisac_python) and put build/python on PYTHONPATH")
+
+
+try:
+    from . import _bisac
+except ImportError as _error:  # e.g. the source tree's python/: bisac.report still draws
+    _bisac = _Missing(_error)
+
+__version__ = "unknown" if isinstance(_bisac, _Missing) else _bisac.__version__
 __all__ = ["eval", "episode", "run", "build_info", "RunSummary", "register_planner", "schemes",
-           "SlotContext"]
+           "SlotContext", "report"]
+
+
+def __getattr__(name):
+    """bisac.report (the submodule, callable: bisac.report(dir)) on first use."""
+    if name == "report":
+        import importlib
+        return importlib.import_module(".report", __name__)
+    raise AttributeError(f"module 'bisac' has no attribute {name!r}")
 
 
 def build_info():
@@ -178,7 +209,7 @@ class RunSummary(dict):
         self.meta = meta
 
 
-def run(campaign, *, trials=None, seed=None, threads=2, out=None, schemes=None):
+def run(campaign, *, trials=None, seed=None, threads=2, out=None, schemes=None, report=False):
     """Runs a campaign TOML file as `bisac run` does and returns its
     RunSummary. trials / seed override the campaign's; threads: OpenMP threads
     (results do not depend on it); out: a folder to write summary.csv,
@@ -186,22 +217,28 @@ def run(campaign, *, trials=None, seed=None, threads=2, out=None, schemes=None):
     succeeded (default: nothing is written); schemes: a list of scheme names
     run instead of the campaign's (built-in: static, semi_dynamic_f1,
     semi_dynamic_f2, maneuverable, non_robust, geometric; and registered
-    Python planners), all on the same draws. meta["python_planners"] says
-    which schemes are Python functions and where they come from. The GIL is
+    Python planners), all on the same draws; report: then also draw
+    OUT/report/ (bisac.report(out)). meta["python_planners"] says which
+    schemes are Python functions and where they come from. The GIL is
     released while it runs; Ctrl-C stops it (KeyboardInterrupt) within about
     one trial; an exception raised by a Python planner stops it and reaches
     the caller with the planner, trial and slot in a note; in both cases
     nothing is written."""
+    if report and out is None:
+        raise ValueError("report=True: needs out= (the folder the report reads and is written into)")
     if isinstance(schemes, str):
         schemes = [schemes]
     if schemes is not None:
         schemes = [str(name) for name in schemes]
     csv_text, meta, psi = _call(_bisac.run, _os.fspath(campaign), trials, seed, threads,
                                 "" if out is None else _os.fspath(out), schemes)
+    if report:
+        from . import report as _report
+        _report.report(out)
     return RunSummary(_columns(csv_text), psi, meta)
 
 
-SlotContext = _bisac.SlotContext
+SlotContext = None if isinstance(_bisac, _Missing) else _bisac.SlotContext
 
 
 def register_planner(name, fn, *, robust=True, description=""):
