@@ -61,9 +61,10 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(montecarlo)
-# The Python module `bisac` (issue 14); not in sanitizer or fuzzer builds (an
-# instrumented extension does not load into an uninstrumented python3).
-if(BISAC_BUILD_PYTHON AND NOT BISAC_SANITIZE AND NOT BISAC_BUILD_FUZZERS)
+# The Python module `bisac`; its extension not in sanitizer or fuzzer builds (an
+# instrumented extension does not load into an uninstrumented python3; python/CMakeLists.txt),
+# its pure-Python part (bisac.report, which `bisac report` runs) in every build.
+if(BISAC_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 

@@ -49,6 +49,11 @@ if(Python_Interpreter_FOUND)
   endforeach()
 endif()
 
+# No extension in sanitizer or fuzzer builds: an instrumented extension does not load into an
+# uninstrumented python3 (the pure-Python part above is there).
+if(BISAC_SANITIZE OR BISAC_BUILD_FUZZERS)
+  return()
+endif()
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.6 CONFIG QUIET)
 if(NOT Python_FOUND OR NOT pybind11_FOUND)

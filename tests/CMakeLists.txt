@@ -198,8 +198,8 @@ bisac_add_test(sca_starts_test)
 # python3): bad folders and set-ups exit 2 saying what is wrong; the page renders in headless
 # Chromium with every table, image and number (Debian's chromium, installed by the test
 # command's set-up, scripts/setup.sh --tests: its absence fails the test). Screenshots stay in
-# build/tests/report_browser/.
-if(BISAC_TEST_PYTHON3)
+# build/tests/report_browser/. (Not with -DBISAC_BUILD_PYTHON=OFF: no package beside bisac.)
+if(BISAC_TEST_PYTHON3 AND EXISTS ${PROJECT_BINARY_DIR}/python/bisac/report/__main__.py)
   add_test(NAME report_errors_test
            COMMAND ${BISAC_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/report_errors_test.py
                    --bisac $<TARGET_FILE:bisac> --source ${PROJECT_SOURCE_DIR}
