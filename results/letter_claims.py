@@ -59,7 +59,7 @@ def fig2_rows(conv):
         crb = [float(r["crb_m2"]) for r in conv if r["tx_power_dbm"] == pt]
         within = next(k for k, c in enumerate(crb) if abs(c - crb[-1]) <= 0.01 * crb[-1])
         out.append((f"fig2_iterations_to_1pct_pt{pt}dbm", within, "iterations",
-                    f"Fig. 2: SCA iterations until the CRB is within 1 % of its last value, Pt = {pt} dBm"))
+                    f"Fig. 2: SCA iterations until the CRB is within 1 percent of its last value, Pt = {pt} dBm"))
         out.append((f"fig2_final_crb_pt{pt}dbm", crb[-1], "m²",
                     f"Fig. 2: CRB after the last SCA iteration (slot 2), Pt = {pt} dBm"))
     return out
