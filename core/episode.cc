@@ -133,6 +133,7 @@ std::vector<SlotRecord> Episode::Run(std::uint64_t seed,
     PlannerSummary summary;
     q = planner_->Plan(context, &summary);
     r.sca_iters = summary.iterations;
+    r.fallbacks = summary.fallbacks;
     r.solve_us = summary.solve_time_us;
     r.feasible = summary.feasible;
     r.unmet = summary.unmet;

@@ -45,6 +45,7 @@ struct SlotRecord {
   double dh_norm = 0.0;       // true |dh| = |h - h_hat|
   double h_hat_norm = 0.0;    // |h_hat|
   int sca_iters = 0;          // the planner's iterations (PlannerSummary)
+  int fallbacks = 0;          // the planner's fallbacks (PlannerSummary)
   bool feasible = true;       // the slot's original constraints were all met
   SlotConstraint unmet = SlotConstraint::kNone;  // the one missed most, if any
   double violation_m = 0.0;   // by how much [m] (SlotViolations)

@@ -29,7 +29,8 @@
 //      toward the nearest SNR-feasible distance (unreachable: it keeps c_1),
 //      and the slot is flagged;
 //   4. a result that still misses a constraint while the previous positions
-//      meet all of them is replaced by the previous positions.
+//      meet all of them is replaced by the previous positions (counted in
+//      PlannerSummary::fallbacks).
 // The objective field is ignored (the geometry is the CRB's; pcrb shifts the
 // optimum toward the prior's weak axis, which this rule does not model).
 #include <chrono>
@@ -99,10 +100,15 @@ class GeometricPlanner : public Planner {
     const SlotProblem problem = MakeSlotProblem(c, /*move_uav2=*/true);
     const SlotEvaluator eval(s, problem);
     UavPair q = Project(Step(c, s, problem.max_step_m), problem, eval);
-    if (!eval.IsFeasible(q) && eval.IsFeasible(c.previous)) q = c.previous;  // step 4
+    int fallbacks = 0;
+    if (!eval.IsFeasible(q) && eval.IsFeasible(c.previous)) {  // step 4
+      q = c.previous;
+      fallbacks = 1;
+    }
 
     const SlotViolations v = eval.Violations(q);
     summary->iterations = 0;
+    summary->fallbacks = fallbacks;
     summary->feasible = eval.IsFeasible(q);
     summary->unmet = summary->feasible ? SlotConstraint::kNone : v.Worst();
     summary->max_violation_m = v.MaxViolation_m();

@@ -47,6 +47,11 @@ struct PlannerSummary {
   double max_violation_m = 0.0;  // by how much [m] (SlotViolations)
   double solve_time_us = 0.0;    // wall time of Plan [us]
   std::vector<double> crb_history_m2;  // objective at each iterate (optimizers)
+  // Fallbacks the planner took in this slot: geometric, its step 4 (the
+  // previous positions replace a projection that missed a constraint); the
+  // SCA planners, subproblems that Newton left unsolved and TinySolver was
+  // run on (sca_subproblem.h).
+  int fallbacks = 0;
 };
 
 // The interface. Plan() must be thread-safe: the runner calls one planner

@@ -160,7 +160,8 @@ SubproblemSolution ScaRun::SolveLetter(ConvexSubproblem sp, const Iterate& it,
   SubproblemSolution sol;
   for (double factor : {1.0, 1e-2, 1e-4, 1e-6}) {
     SetSurrogate(g, Mat4::Zero(), factor * g.norm(), &sp);
-    sol = SolveSubproblem(sp, v, opt_.subproblem_solver, &sum_->subproblem_solves);
+    sol = SolveSubproblem(sp, v, opt_.subproblem_solver, &sum_->subproblem_solves,
+                          &sum_->subproblem_fallbacks);
     v = sol.v;
   }
   return sol;
@@ -186,7 +187,8 @@ bool ScaRun::Step(const Iterate& it, double* tau, KktVector* warm, Iterate* next
       sol = SolveLetter(sp, it, *warm);
     } else {
       SetSurrogate(g, hess_plus, *tau, &sp);
-      sol = SolveSubproblem(sp, *warm, opt_.subproblem_solver, &sum_->subproblem_solves);
+      sol = SolveSubproblem(sp, *warm, opt_.subproblem_solver, &sum_->subproblem_solves,
+                            &sum_->subproblem_fallbacks);
     }
     if (!sol.ok) ++sum_->subproblem_failures;
     // The letter needs the subproblem's minimizer; the proximal step is

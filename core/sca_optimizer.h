@@ -93,6 +93,7 @@ struct ScaSummary {
   int first_feasible_iterate = -1;
   int subproblem_solves = 0;            // KKT solver runs (Newton or TinySolver)
   int subproblem_failures = 0;          // runs that did not reach a KKT point
+  int subproblem_fallbacks = 0;         // Newton -> TinySolver fallbacks (SolveSubproblem)
   int majorization_rejections = 0;      // proximal steps rejected (tau raised)
   int starts = 0;                       // SCA runs (q^0 plus any restarts)
   // The start whose result was returned (0: q^0; crb_history_m2 is always

@@ -20,6 +20,7 @@ UavPair ScaPlanner::Plan(const PlannerContext& context, PlannerSummary* summary)
   summary->solve_time_us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   summary->iterations = sca.iterations;
+  summary->fallbacks = sca.subproblem_fallbacks;
   summary->feasible = sca.feasible;
   summary->unmet = sca.unmet;
   summary->max_violation_m = sca.max_violation_m;

@@ -579,7 +579,7 @@ bool KktCandidates::Structured() {
 }  // namespace
 
 SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& warm,
-                                   SubproblemSolver solver, int* solves) {
+                                   SubproblemSolver solver, int* solves, int* fallbacks) {
   KktCandidates c(p, solver, solves);
   if (c.Structured()) return c.best();
   // Start 4: the previous subproblem's (x, y) (padding reset), then cold.
@@ -605,6 +605,7 @@ SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& w
     // by the letter's near-linear objective (tau -> 1e-6 |g|), where the
     // system is nearly degenerate and the undamped steps stall.
     c.Attempt(warm_start, SubproblemSolver::kCeresTinySolver);
+    if (fallbacks != nullptr) ++*fallbacks;
   }
   return c.best();
 }

@@ -103,9 +103,11 @@ struct SubproblemSolution {
 };
 
 // The minimizer of `p` from the warm start `warm` (x, y); adds the number of
-// solver runs to *solves.
+// solver runs to *solves, and 1 to *fallbacks (may be null) when Newton's
+// starts all failed and TinySolver was run from the warm start.
 SubproblemSolution SolveSubproblem(const ConvexSubproblem& p, const KktVector& warm,
-                                   SubproblemSolver solver, int* solves);
+                                   SubproblemSolver solver, int* solves,
+                                   int* fallbacks = nullptr);
 
 }  // namespace bisac
 

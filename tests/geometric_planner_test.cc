@@ -3,13 +3,16 @@
 // over random slot contexts that every constraint the planner claims is met
 // is met to the contract's 1e-9, and a comparison with the SCA on seeded
 // instances (a rule of thumb must not beat the optimizer).
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <random>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "core/channel.h"
 #include "core/episode.h"
 #include "core/planner.h"
 #include "core/planner_registry.h"
@@ -93,7 +96,7 @@ TEST(GeometricPlanner, MeetsTheConstraintsOverRandomContexts) {
   std::mt19937_64 gen(20261215);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const std::optional<double> gammas[] = {std::nullopt, 25.0, 35.0, 38.0, 40.0};
-  int previous_feasible = 0, infeasible = 0;
+  int previous_feasible = 0, infeasible = 0, fallbacks = 0, fallbacks_previous_feasible = 0;
   for (int i = 0; i < 20000; ++i) {
     Scenario s;
     s.snr_threshold_db = gammas[i % 5];
@@ -116,15 +119,88 @@ TEST(GeometricPlanner, MeetsTheConstraintsOverRandomContexts) {
     EXPECT_LE((q.q2 - p2).norm(), step * (1 + kSlotFeasibilityRelTol)) << i;
     EXPECT_EQ(summary.feasible, eval.IsFeasible(q)) << i;
     EXPECT_EQ(summary.unmet == SlotConstraint::kNone, summary.feasible) << i;
+    // Step 4 is counted, and taken only with the previous positions returned.
+    ASSERT_TRUE(summary.fallbacks == 0 || summary.fallbacks == 1) << i;
+    if (summary.fallbacks == 1) {
+      ++fallbacks;
+      EXPECT_EQ(q.q1, p1) << i;
+      EXPECT_EQ(q.q2, c.previous.q2) << i;
+    }
     if (eval.IsFeasible(c.previous)) {
       ++previous_feasible;
       EXPECT_TRUE(summary.feasible) << i;
+      fallbacks_previous_feasible += summary.fallbacks;
     }
     if (!summary.feasible) ++infeasible;
   }
+  std::printf("[geometric] %d of %d feasible starts needed the fallback (%d fallbacks in all)\n",
+              fallbacks_previous_feasible, previous_feasible, fallbacks);
   // Not vacuous: most draws have a feasible start, some do not.
   EXPECT_GT(previous_feasible, 5000);
   EXPECT_GT(infeasible, 100);
+  // "Previous feasible => planned feasible" is the projection's doing, not
+  // the fallback's: measured, no feasible start needs it (0 of 10310; with
+  // UAV-1 left unprojected, 687 do).
+  EXPECT_EQ(fallbacks_previous_feasible, 0);
+  EXPECT_EQ(fallbacks, 0);
+}
+
+// The projection (steps 1-2) against a brute force: UAV-1's planned point is
+// the point nearest its step point c1 of {|x - q1[n-1]| <= Vmax dT} and the
+// robust SNR set, the latter checked independently of SlotEvaluator:
+// sqrt(Gain(d1)) >= eps + sqrt(gamma_c sigma_c^2 / Pt) from ChannelModel.
+// Contexts with UAV-2 far away (separation inactive), the step point c1
+// recomputed from the header's closed form. The brute force samples the
+// mobility disc on a polar grid (400 radii x 1440 angles: 0.025 m apart at
+// the rim) and the SNR circles' arcs inside it; its nearest distance is
+// within 0.03 m above the true one, so the planner's distance must be <=
+// brute + 1e-9 and >= brute - 0.03 m, and its point feasible by the same
+// independent check to 1e-9 relative.
+TEST(GeometricPlanner, ProjectionIsTheNearestFeasiblePointOfABruteForce) {
+  std::mt19937_64 gen(4242);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int moved = 0;
+  for (int i = 0; i < 60; ++i) {
+    Scenario s;
+    s.snr_threshold_db = i % 2 == 0 ? 35.0 : 38.0;
+    const ChannelModel ch(s);
+    const double need = std::sqrt(std::pow(10.0, *s.snr_threshold_db / 10.0) * ch.comm_noise_w() /
+                                  ch.tx_power_w());
+    const Vec2 u(100, 100);
+    const Vec2 p1 = u + Polar(10 + 40 * unit(gen), 360 * unit(gen));
+    const Vec2 p2 = u + Polar(300, 360 * unit(gen));
+    const double eps = 1.5e-6 * unit(gen);
+    auto snr_ok = [&](const Vec2& x, double tol) {
+      return std::sqrt(ch.Gain(ch.SlantRange1_m((x - u).norm()))) >= (eps + need) * (1 - tol);
+    };
+    const double step = s.max_speed_mps * s.slot_s;
+    // c1: toward t1 = u + (H1/sqrt(2)) (cos phi1, sin phi1) by at most the step.
+    const Vec2 r1 = p1 - u, r2 = p2 - u;
+    const double b1 = std::atan2(r1.y(), r1.x()), b2 = std::atan2(r2.y(), r2.x());
+    const double delta = std::remainder(b1 - b2, 2 * kPi);
+    const double phi1 = b2 + 0.5 * delta + (delta >= 0.0 ? 1.0 : -1.0) * kPi / 4;
+    const Vec2 t1 = u + s.altitude1_m / std::sqrt(2.0) * Vec2(std::cos(phi1), std::sin(phi1));
+    const Vec2 c1 = (t1 - p1).norm() <= step ? t1 : Vec2(p1 + step / (t1 - p1).norm() * (t1 - p1));
+    double brute = INFINITY;
+    for (int a = 0; a < 1440; ++a) {
+      for (int k = 0; k <= 400; ++k) {
+        const Vec2 x = p1 + Polar(step * k / 400.0, a * 0.25);
+        if (snr_ok(x, 0.0)) brute = std::min(brute, (x - c1).norm());
+      }
+    }
+    if (!std::isfinite(brute)) continue;  // the SNR set misses the disc: step 3
+    const std::unique_ptr<Planner> planner = CreatePlanner("geometric", s);
+    PlannerSummary summary;
+    const UavPair q = planner->Plan(Context(s, u, {p1, p2}, eps), &summary);
+    SCOPED_TRACE(::testing::Message() << "context " << i);
+    EXPECT_EQ(summary.fallbacks, 0);
+    EXPECT_LE((q.q1 - p1).norm(), step * (1 + 1e-9));
+    EXPECT_TRUE(snr_ok(q.q1, 1e-9));
+    EXPECT_LE((q.q1 - c1).norm(), brute + 1e-9);
+    EXPECT_GE((q.q1 - c1).norm(), brute - 0.03);
+    if (brute > 0.5) ++moved;
+  }
+  EXPECT_GE(moved, 10);  // the SNR set bound the projection in enough contexts
 }
 
 // On the slot problems of seeded maneuverable episodes (gamma_c off, 25, 38

@@ -231,6 +231,53 @@ TEST(PriorAwareObjective, PcrbEpisodeSharesTheDrawsOfTheCrbEpisode) {
   EXPECT_EQ(crb[1].x_pred, pcrb[1].x_pred);
 }
 
+// Where the prior is large against the slot's information (semi_dynamic_f2:
+// UAV-2 fixed ~370 m away, the prior's variance along its bearing several m^2)
+// pcrb must fly another trajectory than crb. Measured on seed 13, trial 641
+// (docs/optimizer.md, "Why pcrb hurts"): crb keeps the bearings of UAV-1 and
+// UAV-2 from u_hat 90 deg apart in every slot; pcrb turns UAV-1 toward the
+// prior's weak axis, to ~3-40 deg apart by slots 4-8. Asserted: the same
+// draws and slot-2 prior; UAV-1 more than 10 m apart in some slot; crb's
+// bearings within 2 deg of orthogonal throughout, pcrb's below 45 deg at some
+// slot; and at slot 2 (one prior for both) each choice is at least as good as
+// the other's on its own objective, to the SCA's tolerance (the pcrb value
+// recomputed by an explicit inverse).
+TEST(PriorAwareObjective, PcrbEpisodeDiffersFromCrbWhereThePriorIsLarge) {
+  Scenario s;
+  s.num_slots = 12;
+  s.snr_threshold_db = 25.0;
+  const SchemeConfig f2{"semi_dynamic_f2"};
+  const std::vector<SlotRecord> crb = Episode(s, f2).Run(13, 641);
+  s.objective = Objective::kPcrb;
+  const std::vector<SlotRecord> pcrb = Episode(s, f2).Run(13, 641);
+  ASSERT_EQ(crb.size(), pcrb.size());
+  EXPECT_EQ(crb[1].x_pred, pcrb[1].x_pred);
+  EXPECT_EQ(crb[1].m_pred, pcrb[1].m_pred);
+  auto gap_deg = [](const SlotRecord& r) {
+    const Vec2 u = PositionOf(r.x_pred);
+    const Vec2 a = (u - r.q.q1).normalized(), b = (u - r.q.q2).normalized();
+    return std::acos(std::min(1.0, std::abs(a.dot(b)))) * 180.0 / 3.14159265358979323846;
+  };
+  double apart_m = 0.0, pcrb_min_gap = 90.0;
+  for (std::size_t i = 1; i < crb.size(); ++i) {
+    EXPECT_EQ(crb[i].x_true, pcrb[i].x_true);
+    EXPECT_NEAR(gap_deg(crb[i]), 90.0, 2.0) << "crb slot " << crb[i].slot;
+    apart_m = std::max(apart_m, (crb[i].q.q1 - pcrb[i].q.q1).norm());
+    pcrb_min_gap = std::min(pcrb_min_gap, gap_deg(pcrb[i]));
+  }
+  EXPECT_GT(apart_m, 10.0);
+  EXPECT_LT(pcrb_min_gap, 45.0);
+  const CrbModel model(s);
+  const Vec2 u_hat = PositionOf(crb[1].x_pred);
+  const Mat2 a = Mat2(crb[1].m_pred.topLeftCorner<2, 2>()).inverse();
+  auto posterior = [&](const UavPair& q) { return (a + model.Fim(u_hat, q).Matrix()).inverse().trace(); };
+  // Within the SCA's stopping tolerance eta = 1e-4 (a local method stops
+  // within eta of a stationary point).
+  EXPECT_LE(posterior(pcrb[1].q), posterior(crb[1].q) * (1 + 1e-4));
+  EXPECT_LE(crb[1].crb_pred_m2, pcrb[1].crb_pred_m2 * (1 + 1e-4));
+  EXPECT_GT((crb[1].q.q1 - pcrb[1].q.q1).norm(), 0.1);
+}
+
 // bisac eval --mpp: u = (0, 0), q1 = (40, 0), q2 = (0, 40), H = 50 m: the legs
 // are orthogonal, so P = diag(w r^2, w r^2) with r = 40 m, w = kappa / d^6,
 // d^2 = 4100 m^2, kappa = G Pt Nt Nr |xi|^2 / (c^2 a_tau^2 sigma_r^2) =

@@ -19,6 +19,8 @@
 
 #include "core/channel.h"
 #include "core/crb.h"
+#include "core/episode.h"
+#include "core/planner.h"
 #include "core/reference_solver.h"
 #include "core/robust_snr.h"
 #include "core/sca_planar.h"
@@ -853,6 +855,48 @@ TEST(ScaOptimizer, PriorAwareObjectiveMatchesReference) {
   }
   EXPECT_GE(solved, 100);
   std::printf("[pcrb] %d instances, worst gap to reference %+.3e\n", solved, worst);
+}
+
+// Newton's last resort, TinySolver from the warm start (sca_subproblem.cc),
+// forced and counted. Forced: subproblems with a vanishing curvature (B =
+// 1e-9 I, the letter surrogate's limit tau -> 0) on both UAVs, both mobility
+// discs and a coupling half-plane (the linearized separation) violated by
+// the unconstrained step: the KKT system is nearly degenerate and the
+// undamped Newton steps stall from its starts. Counted: SolveSubproblem's
+// *fallbacks is 0 or 1 per call and > 0 over these 400 problems (measured: 18,
+// 11 of them solved by TinySolver); with TinySolver as the solver it stays 0.
+// ScaRun adds the count to ScaSummary::subproblem_fallbacks and
+// sca_planner.cc copies it to the slot's PlannerSummary::fallbacks (no slot of
+// seeded letter-surrogate episodes tried needed it: 0 in 44 slots, so the
+// slot path is not asserted here).
+TEST(ScaSubproblem, NewtonFallbackIsForcedAndCounted) {
+  Rng rng(777);
+  int forced = 0, solved_after = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    ConvexSubproblem sp;
+    sp.num_vars = 4;
+    sp.b = 1e-9 * Mat4::Identity();
+    for (int i = 0; i < 4; ++i) {
+      sp.x_k[i] = rng.Uniform(-0.5, 0.5);
+      sp.g[i] = rng.Uniform(-1.0, 1.0);
+    }
+    for (int m = 0; m < 2; ++m) sp.discs[sp.num_discs++] = ScaledDisc{m, Vec2::Zero(), 1.0};
+    Vec4 a;
+    for (int i = 0; i < 4; ++i) a[i] = rng.Uniform(-1.0, 1.0);
+    sp.halfplanes[sp.num_halfplanes++] = ScaledHalfplane{a.normalized(), rng.Uniform(-0.3, 0.3)};
+    int solves = 0, fallbacks = 0, tiny_fallbacks = 0;
+    const SubproblemSolution sol =
+        SolveSubproblem(sp, KktVector::Zero(), SubproblemSolver::kNewton, &solves, &fallbacks);
+    SolveSubproblem(sp, KktVector::Zero(), SubproblemSolver::kCeresTinySolver, &solves,
+                    &tiny_fallbacks);
+    ASSERT_TRUE(fallbacks == 0 || fallbacks == 1) << trial;
+    EXPECT_EQ(tiny_fallbacks, 0) << trial;  // TinySolver has no fallback
+    forced += fallbacks;
+    if (fallbacks == 1 && sol.ok) ++solved_after;
+  }
+  std::printf("[fallback] %d of 400 near-linear subproblems fell back to TinySolver, %d solved\n",
+              forced, solved_after);
+  EXPECT_GT(forced, 0);
 }
 
 // The convex subproblem (eq. 36) with the mobility discs only, solved by
