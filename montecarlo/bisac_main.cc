@@ -236,6 +236,8 @@ int main(int argc, char** argv) {
   calibrate->add_option("--trials", cal_trials, "trials per iteration (default 200)");
   calibrate->add_option("--p", cal_p, "quantile / confidence p (default: the scenario's confidence_p, 0.95)");
   calibrate->add_option("--seed", cal_seed, "seed of the calibration trials (default 1)");
+  std::optional<double> cal_confidence;
+  calibrate->add_option("--confidence", cal_confidence, "C in (0, 1): the smallest psi whose coverage's one-sided lower bound at confidence C reaches p (default: the p-quantile)");
   calibrate->add_option("--threads", cal_threads, "OpenMP threads (default 2)");
   calibrate->add_option("--json", cal_json, "also write the result as JSON to this file");
   calibrate->add_flag("--quiet", cal_quiet, "no progress on stderr");
@@ -406,6 +408,7 @@ int main(int argc, char** argv) {
     options.p = cal_p ? *cal_p : s.confidence_p;
     options.seed = static_cast<std::uint64_t>(cal_seed);
     options.threads = cal_threads;
+    options.confidence = cal_confidence;
     if (!options.IsValid(&why)) return Usage("calibrate-psi", "--" + why);
     bisac::InstallInterruptHandlers();
     options.stop = &bisac::InterruptFlag();
@@ -431,6 +434,10 @@ int main(int argc, char** argv) {
                              "p = {}, {} trials x {} slots, seed {})\n",
                              result.coverage, result.coverage_se, result.p, result.trials,
                              result.slots / std::max<std::uint64_t>(result.trials, 1), result.seed);
+    if (result.confidence) {
+      std::cout << fmt::format("lower bound coverage - z se = {:.6f} (confidence {}, z = {:.6f})\n",
+                               result.coverage_lower_bound, *result.confidence, result.z);
+    }
     if (!cal_json.empty() &&
         !bisac::WriteFileAtomically(cal_json, result.ToJson().dump(2) + "\n", &why)) {
       std::cerr << "bisac calibrate-psi: error: " << why << "\n";

@@ -85,10 +85,33 @@ class Parser {
     return true;
   }
 
+  // psi_confidence (SPEC section 3): a number in (0, 1), only where psi is
+  // calibrated on psi's own bound.
+  bool PsiConfidence(const Entry& e) {
+    const std::optional<double> v = e.node->value<double>();
+    if (!e.node->is_number() || !v || !(*v > 0.0 && *v < 1.0)) {
+      return Fail(e.line, fmt::format("psi_confidence = {}: must be a number in (0, 1), the "
+                                      "confidence of the coverage's lower bound",
+                                      NodeText(*e.node)));
+    }
+    if (c_->scenario.channel_error_bound != ChannelErrorBound::kPsi) {
+      return Fail(e.line, fmt::format("psi_confidence = {}: scenario.channel_error_bound = "
+                                      "\"per_slot\" uses no psi, so there is none to calibrate "
+                                      "with a confidence", *v));
+    }
+    if (!c_->CalibratesPsi()) {
+      return Fail(e.line, fmt::format("psi_confidence = {}: needs psi = \"calibrate\" or "
+                                      "\"calibrate_once\" (a given psi is not calibrated, so "
+                                      "it has no coverage bound to meet)", *v));
+    }
+    c_->psi_confidence = *v;
+    return true;
+  }
+
   bool Run(const toml::table& root) {
     static const std::set<std::string> kKeys = {
         "name", "trials", "seed", "psi", "calibration_trials", "calibration_seed",
-        "schemes", "output", "per_trial", "scenario", "sweep"};
+        "schemes", "output", "per_trial", "scenario", "sweep", "psi_confidence"};
     const std::vector<Entry> entries = InFileOrder(root);
     std::map<std::string, Entry> by_key;
     for (const Entry& e : entries) {
@@ -96,7 +119,7 @@ class Parser {
         return Fail(e.line, fmt::format(
                                 "unknown key '{}' (allowed: name, trials, seed, psi, "
                                 "calibration_trials, calibration_seed, schemes, output, "
-                                "per_trial, [scenario], [sweep])",
+                                "per_trial, psi_confidence, [scenario], [sweep])",
                                 e.key));
       }
       by_key.emplace(e.key, e);
@@ -192,6 +215,9 @@ class Parser {
                                          "scenario)",
                                          NodeText(*e->node)));
       }
+    }
+    if (const Entry* e = get("psi_confidence")) {
+      if (!PsiConfidence(*e)) return false;
     }
     if (const Entry* e = get("schemes")) {
       const toml::array* a = e->node->as_array();
@@ -424,6 +450,17 @@ bool Campaign::IsValid(std::string* why) const {
     return fail(fmt::format("psi = \"{}\": needs scenario.channel_error_bound = \"psi\"",
                             PsiModeName(psi_mode)));
   }
+  if (psi_confidence && !(*psi_confidence > 0.0 && *psi_confidence < 1.0)) {
+    return fail(fmt::format("psi_confidence = {}: must lie in (0, 1)", *psi_confidence));
+  }
+  if (psi_confidence && scenario.channel_error_bound != ChannelErrorBound::kPsi) {
+    return fail(fmt::format("psi_confidence = {}: channel_error_bound = per_slot uses no psi",
+                            *psi_confidence));
+  }
+  if (psi_confidence && !CalibratesPsi()) {
+    return fail(fmt::format("psi_confidence = {}: needs psi = \"calibrate\" or "
+                            "\"calibrate_once\" (a given psi is not calibrated)", *psi_confidence));
+  }
   std::set<std::string> keys;
   for (const SweepAxis& a : sweeps) {
     if (!keys.insert(a.key).second) return fail("sweep." + a.key + ": swept twice");
@@ -451,6 +488,7 @@ nlohmann::json Campaign::ToJson() const {
     j["psi"] = PsiModeName(psi_mode);
     j["calibration_trials"] = calibration_trials;
     j["calibration_seed"] = CalibrationSeed();
+    if (psi_confidence) j["psi_confidence"] = *psi_confidence;
   } else {
     j["psi"] = scenario.psi;
   }

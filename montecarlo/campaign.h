@@ -8,6 +8,11 @@
 //   calibration_trials = 300       # integer >= 1, when calibrating (default 200)
 //   calibration_seed = 2           # integer >= 0 (default: seed + 1, so the
 //                                  # campaign is scored out of sample)
+//   psi_confidence = 0.95          # in (0, 1), with psi = "calibrate" or
+//                                  # "calibrate_once": psi is the smallest whose
+//                                  # coverage's one-sided lower bound at this
+//                                  # confidence reaches p (SPEC section 3);
+//                                  # default: none, the p-quantile
 //   schemes = ["static", "semi_dynamic_f1", "semi_dynamic_f2",
 //              "maneuverable", "non_robust"]     # default: all five
 //   output = "results/paper"       # output folder (default: results/NAME),
@@ -83,6 +88,7 @@ struct Campaign {
   PsiMode psi_mode = PsiMode::kGiven;
   std::uint64_t calibration_trials = 200;
   std::optional<std::uint64_t> calibration_seed;  // default seed + 1
+  std::optional<double> psi_confidence;           // none: the point estimate
   std::string output_dir;
   bool per_trial = false;
 

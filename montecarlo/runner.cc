@@ -139,6 +139,7 @@ RunStatus CalibrateCampaignPsi(const RunOptions& options, ProgressMeter* progres
   PsiCalibrationOptions copt;
   copt.trials = campaign.calibration_trials;
   copt.seed = campaign.CalibrationSeed();
+  copt.confidence = campaign.psi_confidence;
   copt.threads = options.threads;
   copt.stop = options.stop;
   copt.progress = progress;

@@ -8,6 +8,8 @@
 #                       the SCA convergence data of Fig. 2 (bisac convergence)
 #   results/consistency/  per-slot NEES of every scheme, tracker = ekf and iekf
 #                       (bisac run consistency.toml)
+#   results/guarantee/  psi with stated confidence beside the point estimate,
+#                       three seeds (guarantee.toml; results/guarantee.py)
 #   results/figures/, results/tables.md, results/tables/   (results/plot.py;
 #                       results/README.md lists every file)
 set -euo pipefail
@@ -41,6 +43,16 @@ PY=$(bash scripts/find_python.sh)
 echo "== the planners campaign (montecarlo/campaigns/planners.toml): crb vs pcrb, geometric"
 "$BISAC" run montecarlo/campaigns/planners.toml --out results/planners
 "$PY" results/plot_planners.py --run results/planners --out results
+
+echo "== coverage with stated confidence (montecarlo/campaigns/guarantee.toml) beside the point estimate, three seeds"
+for seed in 101 202 303; do
+  "$BISAC" run montecarlo/campaigns/guarantee.toml --seed "$seed" --out "results/guarantee/confidence-seed$seed"
+  "$BISAC" run montecarlo/campaigns/guarantee_point_estimate.toml --seed "$seed" --out "results/guarantee/point-seed$seed"
+done
+"$PY" results/guarantee.py --run results/guarantee --out results
+
+echo "== the letter's section IV measured on results/paper"
+"$PY" results/letter_claims.py --run results/paper --out results
 
 echo "== the infeasibility policies (montecarlo/campaigns/infeasible_policies.toml): outage against RMSE"
 "$BISAC" run montecarlo/campaigns/infeasible_policies.toml --trials 1000 --out results/infeasible_policies

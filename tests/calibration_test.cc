@@ -9,6 +9,9 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <utility>
+#include <random>
+#include <fstream>
 #include <vector>
 
 #include <fmt/format.h>
@@ -331,6 +334,115 @@ snr_threshold_db = [25, 38]
   EXPECT_EQ(p.points[0].scenario.psi, ref.psi);
   EXPECT_NE(p.points[1].scenario.psi, ref.psi);
   EXPECT_NE(SummaryCsv(p), SummaryCsv(a));
+}
+
+
+// --- coverage with stated confidence (SPEC section 3) ---
+
+// SmallestConfidentPsi against a brute force: random per-trial ratios (trials
+// of unequal length, ties included); for every distinct ratio in ascending
+// order the brute force counts each trial's covered fraction, takes the
+// sample mean and the sample standard deviation / sqrt(T) by the two-pass
+// formula, and stops at the first ratio whose mean - z se >= p. Asserted:
+// the same ratio (up to the function's 1e-12 relative nudge), its bound to
+// 1e-12, the bound >= p, and the next-smaller ratio's bound < p (smallest).
+TEST(ConfidentPsiTest, MatchesABruteForceOverTheSortedRatios) {
+  std::mt19937_64 gen(2512);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int nontrivial = 0;
+  for (int round = 0; round < 40; ++round) {
+    const int trials = 2 + static_cast<int>(60 * unit(gen));
+    std::vector<std::vector<double>> ratios(trials);
+    for (auto& t : ratios) {
+      const int n = 1 + static_cast<int>(12 * unit(gen));
+      const double scale = 0.5 + unit(gen);  // trials differ: clustering
+      for (int k = 0; k < n; ++k) t.push_back(std::round(100 * scale * -std::log(unit(gen))) / 100);
+    }
+    const double p = 0.5 + 0.45 * unit(gen), z = 2.5 * unit(gen);
+    auto bound = [&](double psi) {
+      std::vector<double> f;
+      for (const auto& t : ratios) {
+        f.push_back(static_cast<double>(std::count_if(t.begin(), t.end(), [&](double r) { return r <= psi; })) /
+                    static_cast<double>(t.size()));
+      }
+      double mean = 0.0, ss = 0.0;
+      for (double x : f) mean += x / f.size();
+      for (double x : f) ss += (x - mean) * (x - mean);
+      return mean - z * std::sqrt(ss / (f.size() - 1.0) / f.size());
+    };
+    std::vector<double> all;
+    for (const auto& t : ratios) all.insert(all.end(), t.begin(), t.end());
+    std::sort(all.begin(), all.end());
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    std::size_t k = 0;
+    while (bound(all[k]) < p) ++k;
+    double got_bound = 0.0;
+    const double got = SmallestConfidentPsi(ratios, p, z, &got_bound);
+    SCOPED_TRACE(fmt::format("round {}: {} trials, p {:.3f}, z {:.3f}", round, trials, p, z));
+    EXPECT_NEAR(got, all[k] * (1 + 1e-12), 1e-15 * all[k]);
+    EXPECT_NEAR(got_bound, bound(all[k]), 1e-12);
+    EXPECT_GE(got_bound, p);
+    if (k > 0) {
+      EXPECT_LT(bound(all[k - 1]), p);
+      ++nontrivial;
+    }
+    double se = 0.0;
+    EXPECT_NEAR(TrialCoverage(ratios, got, &se) - z * se, got_bound, 1e-12);
+  }
+  EXPECT_GT(nontrivial, 30);  // not only the smallest ratio
+}
+
+// The confidence rule on the calibration itself (default scenario, 25 dB,
+// 300 trials of seed 102): its psi is above the point estimate's, its own
+// slots' bound c_hat - z se at that psi reaches p (to the convergence gap of
+// 0.1 z se), meta-style JSON records c, z and the bound and reads back.
+TEST(ConfidentPsiTest, CalibrationMeetsItsBoundAndRecordsIt) {
+  Scenario s;
+  PsiCalibrationOptions o;
+  o.trials = 300;
+  o.seed = 102;
+  PsiCalibration point, conf;
+  std::string why;
+  ASSERT_EQ(CalibratePsi(s, o, &point, &why), RunStatus::kOk) << why;
+  o.confidence = 0.95;
+  ASSERT_EQ(CalibratePsi(s, o, &conf, &why), RunStatus::kOk) << why;
+  ASSERT_TRUE(conf.converged);
+  const double z = NormalQuantile(0.95);
+  EXPECT_GT(conf.psi, point.psi);
+  EXPECT_EQ(conf.z, z);
+  EXPECT_GE(conf.coverage_lower_bound, 0.95 - kConfidenceGapFraction * z * conf.coverage_se);
+  // The bound counts r <= psi, the coverage |dh| <= psi |M|_F: a slot at the
+  // boundary may round either way (one slot of 300 x 29 = 1.1e-4).
+  EXPECT_NEAR(conf.coverage_lower_bound, conf.coverage - z * conf.coverage_se, 1.01 / conf.slots);
+  const nlohmann::json j = conf.ToJson();
+  EXPECT_EQ(j.at("confidence").get<double>(), 0.95);
+  EXPECT_FALSE(point.ToJson().contains("confidence"));  // the point estimate's record is unchanged
+  PsiCalibration back;
+  ASSERT_TRUE(PsiCalibration::FromJson(j, &back, &why)) << why;
+  EXPECT_EQ(back.ToJson(), j);
+}
+
+// psi_confidence is refused where nothing is calibrated (exit 2, saying why),
+// and --confidence outside (0, 1) is a usage error.
+TEST(ConfidentPsiTest, RefusedWithAGivenPsiOrPerSlot) {
+  ScratchDir dir("psi_confidence_bad");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"trials = 2\npsi = 3e-7\npsi_confidence = 0.95\n", "a given psi is not calibrated"},
+      {"trials = 2\npsi_confidence = 0.95\n", "a given psi is not calibrated"},
+      {"trials = 2\npsi = \"calibrate\"\npsi_confidence = 1.5\n", "must be a number in (0, 1)"},
+      {"trials = 2\npsi_confidence = 0.95\n[scenario]\nchannel_error_bound = \"per_slot\"\n",
+       "uses no psi"}};
+  for (const auto& [text, message] : cases) {
+    const std::string path = dir / "c.toml";
+    std::ofstream(path) << text;
+    const auto r = RunBisac({"run", path, "--quiet", "--out", dir / "out"}, dir.path());
+    EXPECT_EQ(r.status, 2) << text << r.err;
+    EXPECT_NE(r.err.find("psi_confidence"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
+  const auto r = RunBisac({"calibrate-psi", "--quiet", "--trials", "2", "--confidence", "1"}, dir.path());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("confidence"), std::string::npos) << r.err;
 }
 
 }  // namespace
