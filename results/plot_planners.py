@@ -69,7 +69,7 @@ def main():
     head = ["scheme", "gamma_c_db", "objective", "trials", "rmse_pos_m", "rmse_pos_lo_m",
             "rmse_pos_hi_m", "crb_true_m2", "outage", "infeasible_slots",
             "dmse_pcrb_minus_crb_m2", "dmse_ci95_m2", "dmse_minus_maneuverable_m2",
-            "dmse_minus_maneuverable_ci95_m2"]
+            "dmse_minus_maneuverable_ci95_m2", "pcrb_pos_m2"]
     rows = []
     for scheme in SCHEMES:
         for g in gammas:
@@ -85,7 +85,7 @@ def main():
                           if scheme != "maneuverable" else ("", ""))
                 rows.append([scheme, g, obj, r["trials"], r["rmse_pos_m"], r["rmse_pos_lo_m"],
                              r["rmse_pos_hi_m"], r["crb_true_m2"], r["outage"],
-                             r["infeasible_slots"], d, hw, dm, hm])
+                             r["infeasible_slots"], d, hw, dm, hm, r["pcrb_pos_m2"]])
     table = Table("planners", "Planners: crb vs pcrb objective, and the geometric baseline", [
         Column("scheme", "scheme", ["scheme"], kind="text"),
         Column("γc [dB]", "$\\gamma_c$ [dB]", ["gamma_c_db"], kind="text"),
@@ -94,6 +94,7 @@ def main():
         Column("95 % CI [m]", "RMSE 95\\,\\% CI [m]", ["rmse_pos_lo_m", "rmse_pos_hi_m"],
                kind="interval"),
         Column("CRB(u) [m²]", "CRB$(u)$ [m$^2$]", ["crb_true_m2"]),
+        Column("PCRB [m²]", "PCRB [m$^2$]", ["pcrb_pos_m2"]),
         Column("outage", "outage", ["outage"], digits=3),
         Column("infeasible slots", "infeasible slots", ["infeasible_slots"], kind="int"),
         Column("dMSE pcrb-crb [m²]", "$\\Delta$MSE pcrb$-$crb [m$^2$]",
@@ -113,7 +114,10 @@ def main():
           "interval. dMSE: paired mean of per-trial MSE(pcrb) - MSE(crb) on the same draws, "
           "+- its 95 % half-width (negative: pcrb better); dMSE vs man.: the same for "
           "MSE(scheme) - MSE(maneuverable) at the same objective (positive: the SCA's "
-          "maneuverable scheme better). LaTeX: results/tables/planners.tex.", ""]
+          "maneuverable scheme better). CRB(u): the mean over slots and trials, which a few "
+          "near-singular slots dominate under pcrb (single slots reach 1e5-1e6 m^2); PCRB: the "
+          "posterior bound of the trials' mean FIM (Tichavsky), the measure of a prior-aware "
+          "objective (docs/optimizer.md, \"Why pcrb hurts\"). LaTeX: results/tables/planners.tex.", ""]
     md += table.markdown()
     write_atomically(os.path.join(a.out, "tables", "planners.md"), "\n".join(md) + "\n")
 
