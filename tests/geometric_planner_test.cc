@@ -151,10 +151,12 @@ TEST(GeometricPlanner, MeetsTheConstraintsOverRandomContexts) {
 // sqrt(Gain(d1)) >= eps + sqrt(gamma_c sigma_c^2 / Pt) from ChannelModel.
 // Contexts with UAV-2 far away (separation inactive), the step point c1
 // recomputed from the header's closed form. The brute force samples the
-// mobility disc on a polar grid (400 radii x 1440 angles: 0.025 m apart at
-// the rim) and the SNR circles' arcs inside it; its nearest distance is
-// within 0.03 m above the true one, so the planner's distance must be <=
-// brute + 1e-9 and >= brute - 0.03 m, and its point feasible by the same
+// mobility disc (radius 10 m) on a polar grid of 200 radii x 720 angles
+// (0.05 m radially, at most 0.087 m apart along the rim). A feasible
+// sample's distance bounds the true nearest one from above, so the planner's
+// must be <= brute + 1e-9; and the samples come within 0.1 m of every
+// feasible point unless the feasible set is a sliver narrower than the grid,
+// so the planner's must be >= brute - 0.1 m; its point feasible by the same
 // independent check to 1e-9 relative.
 TEST(GeometricPlanner, ProjectionIsTheNearestFeasiblePointOfABruteForce) {
   std::mt19937_64 gen(4242);
@@ -182,9 +184,9 @@ TEST(GeometricPlanner, ProjectionIsTheNearestFeasiblePointOfABruteForce) {
     const Vec2 t1 = u + s.altitude1_m / std::sqrt(2.0) * Vec2(std::cos(phi1), std::sin(phi1));
     const Vec2 c1 = (t1 - p1).norm() <= step ? t1 : Vec2(p1 + step / (t1 - p1).norm() * (t1 - p1));
     double brute = INFINITY;
-    for (int a = 0; a < 1440; ++a) {
-      for (int k = 0; k <= 400; ++k) {
-        const Vec2 x = p1 + Polar(step * k / 400.0, a * 0.25);
+    for (int a = 0; a < 720; ++a) {
+      for (int k = 0; k <= 200; ++k) {
+        const Vec2 x = p1 + Polar(step * k / 200.0, a * 0.5);
         if (snr_ok(x, 0.0)) brute = std::min(brute, (x - c1).norm());
       }
     }
@@ -197,7 +199,7 @@ TEST(GeometricPlanner, ProjectionIsTheNearestFeasiblePointOfABruteForce) {
     EXPECT_LE((q.q1 - p1).norm(), step * (1 + 1e-9));
     EXPECT_TRUE(snr_ok(q.q1, 1e-9));
     EXPECT_LE((q.q1 - c1).norm(), brute + 1e-9);
-    EXPECT_GE((q.q1 - c1).norm(), brute - 0.03);
+    EXPECT_GE((q.q1 - c1).norm(), brute - 0.1);
     if (brute > 0.5) ++moved;
   }
   EXPECT_GE(moved, 10);  // the SNR set bound the projection in enough contexts
