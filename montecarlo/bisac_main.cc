@@ -427,8 +427,13 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < result.iterations.size(); ++k) {
       const bisac::PsiIteration& it = result.iterations[k];
       std::cout << fmt::format("  iteration {}: psi_in = {:.6g}, {}-quantile of |dh|/|M|_F = {:.6g}, "
-                               "coverage = {:.4f} +- {:.4f}\n",
+                               "coverage = {:.4f} +- {:.4f}",
                                k + 1, it.psi_in, result.p, it.quantile, it.coverage, it.coverage_se);
+      if (result.confidence) {
+        std::cout << fmt::format(", lower bound {:.4f}, smallest psi with bound >= p {:.6g}",
+                                 it.coverage_lower_bound, it.target);
+      }
+      std::cout << "\n";
     }
     std::cout << fmt::format("coverage P(|dh| <= eps) = {:.6f} +- {:.6f} (standard error clustered by trial; "
                              "p = {}, {} trials x {} slots, seed {})\n",

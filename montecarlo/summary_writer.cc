@@ -151,9 +151,11 @@ std::vector<std::string> PsiCalibrationWarnings(const CampaignSummary& s) {
     const PsiIteration last = c.iterations.empty() ? PsiIteration{} : c.iterations.back();
     out.push_back(fmt::format(
         "psi calibration {} did not converge in {} iteration(s): psi {:.6g} (the last iterate), "
-        "its quantile {:.6g}, coverage {:.4f} +- {:.4f} against p = {} (meta.json has every "
+        "its {} {:.6g}, coverage {:.4f} +- {:.4f} against p = {} (meta.json has every "
         "iteration)",
-        where, c.iterations.size(), c.psi, last.quantile, c.coverage, c.coverage_se, c.p));
+        where, c.iterations.size(), c.psi,
+        c.confidence ? "confident psi (the lower-bound rule's value)" : "quantile",
+        c.confidence ? last.target : last.quantile, c.coverage, c.coverage_se, c.p));
   };
   if (s.calibration) check(*s.calibration, "on the base scenario");
   for (std::size_t i = 0; i < s.point_calibrations.size() && i < s.points.size(); ++i) {
