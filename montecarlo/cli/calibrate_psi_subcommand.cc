@@ -26,6 +26,7 @@ struct CalibratePsiCommandOptions {
   ScenarioOptions scenario;
   std::int64_t trials = 200, seed = 1;  // signed: "-5" is an error, not 2^64 - 5
   std::optional<double> p;              // absent = the scenario's confidence_p
+  std::optional<double> confidence;     // absent = the p-quantile (the letter's point estimate)
   int threads = 2;
   bool quiet = false;
   std::string json_path;                // "" = no JSON
@@ -40,13 +41,22 @@ void PrintCalibration(const PsiCalibration& result) {
   for (std::size_t k = 0; k < result.iterations.size(); ++k) {
     const PsiIteration& it = result.iterations[k];
     std::cout << fmt::format("  iteration {}: psi_in = {:.6g}, {}-quantile of |dh|/|M|_F = {:.6g}, "
-                             "coverage = {:.4f} +- {:.4f}\n",
+                             "coverage = {:.4f} +- {:.4f}",
                              k + 1, it.psi_in, result.p, it.quantile, it.coverage, it.coverage_se);
+    if (result.confidence) {
+      std::cout << fmt::format(", lower bound {:.4f}, smallest psi with bound >= p {:.6g}",
+                               it.coverage_lower_bound, it.target);
+    }
+    std::cout << "\n";
   }
   std::cout << fmt::format("coverage P(|dh| <= eps) = {:.6f} +- {:.6f} (standard error clustered by trial; "
                            "p = {}, {} trials x {} slots, seed {})\n",
                            result.coverage, result.coverage_se, result.p, result.trials,
                            result.slots / std::max<std::uint64_t>(result.trials, 1), result.seed);
+  if (result.confidence) {
+    std::cout << fmt::format("lower bound coverage - z se = {:.6f} (confidence {}, z = {:.6f})\n",
+                             result.coverage_lower_bound, *result.confidence, result.z);
+  }
 }
 
 int RunCalibratePsi(const CalibratePsiCommandOptions& o) {
@@ -61,6 +71,7 @@ int RunCalibratePsi(const CalibratePsiCommandOptions& o) {
   options.p = o.p ? *o.p : s.confidence_p;
   options.seed = static_cast<std::uint64_t>(o.seed);
   options.threads = o.threads;
+  options.confidence = o.confidence;
   if (!options.IsValid(&why)) return Usage("calibrate-psi", "--" + why);
   InstallInterruptHandlers();
   options.stop = &InterruptFlag();
@@ -88,6 +99,7 @@ Subcommand AddCalibratePsiCommand(CLI::App& app, const Invocation&) {
   cmd->add_option("--trials", o->trials, "trials per iteration (default 200)");
   cmd->add_option("--p", o->p, "quantile / confidence p (default: the scenario's confidence_p, 0.95)");
   cmd->add_option("--seed", o->seed, "seed of the calibration trials (default 1)");
+  cmd->add_option("--confidence", o->confidence, "C in (0, 1): the smallest psi whose coverage's one-sided lower bound at confidence C reaches p (default: the p-quantile)");
   cmd->add_option("--threads", o->threads, "OpenMP threads (default 2)");
   cmd->add_option("--json", o->json_path, "also write the result as JSON to this file");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
