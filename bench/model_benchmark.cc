@@ -105,7 +105,7 @@ void BM_EkfPredict(benchmark::State& state) {
 }
 BENCHMARK(BM_EkfPredict);
 
-void EkfUpdate(benchmark::State& state, Tracker tracker) {
+void TrackerUpdate(benchmark::State& state, const char* tracker) {
   Scenario s;
   s.tracker = tracker;
   const Ekf ekf(s);
@@ -117,10 +117,14 @@ void EkfUpdate(benchmark::State& state, Tracker tracker) {
     benchmark::DoNotOptimize(post);
   }
 }
-void BM_EkfUpdate(benchmark::State& state) { EkfUpdate(state, Tracker::kEkf); }
-void BM_IekfUpdate(benchmark::State& state) { EkfUpdate(state, Tracker::kIekf); }
+// One measurement update of each built-in tracker on the same prediction and
+// measurement (the first slot's, 0.3 m / -0.2 m off the predicted ranges).
+void BM_EkfUpdate(benchmark::State& state) { TrackerUpdate(state, "ekf"); }
+void BM_IekfUpdate(benchmark::State& state) { TrackerUpdate(state, "iekf"); }
+void BM_UkfUpdate(benchmark::State& state) { TrackerUpdate(state, "ukf"); }
 BENCHMARK(BM_EkfUpdate);
 BENCHMARK(BM_IekfUpdate);
+BENCHMARK(BM_UkfUpdate);
 
 // The robust-SNR test at the default start: LMI search against the closed form.
 struct SnrCase {

@@ -5,6 +5,11 @@ add_library(bisac_core STATIC
   crb.cc
   episode.cc
   ekf.cc
+  # Trackers: the registry and one file per tracker (SPEC section 2).
+  tracker_registry.cc
+  ekf_tracker.cc
+  iekf_tracker.cc
+  ukf_tracker.cc
   covariance_floor.cc  # the tracker's eigenvalue floors, apart for compile cost (issue 11)
   measurement.cc
   motion.cc

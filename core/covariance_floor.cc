@@ -7,7 +7,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
-#include "core/ekf.h"  // kCovarianceFloor, RepairCovariance
 
 namespace bisac {
 
@@ -39,7 +38,7 @@ bool FloorInnovationCovariance(Eigen::Matrix2d* s) {
   return true;
 }
 
-// See core/ekf.h.
+// See core/covariance_floor.h.
 bool RepairCovariance(Cov4* m) {
   // Non-finite: nothing to repair from; the caller's checks see it.
   if (!m->allFinite() || Eigen::LLT<Cov4>(*m).info() == Eigen::Success) return false;

@@ -1,20 +1,32 @@
 #include "core/ekf.h"
 
 #include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include <Eigen/Cholesky>
-#include <Eigen/LU>
 
-#include "core/covariance_floor.h"
+#include "core/tracker_registry.h"
 
 namespace bisac {
+namespace {
 
-Ekf::Ekf(const Scenario& s)
-    : motion_(s),
-      measurement_(s),
-      tracker_(s.tracker),
-      iekf_iterations_(s.tracker == Tracker::kIekf ? s.iekf_iterations : 1),
-      iekf_step_tol_m_(s.iekf_step_tol_m) {}
+std::shared_ptr<const Tracker> Registered(const Scenario& s) {
+  std::string why;
+  std::shared_ptr<const Tracker> tracker = CreateTracker(s.tracker, s, &why);
+  if (tracker == nullptr) throw std::invalid_argument(why);
+  return tracker;
+}
+
+}  // namespace
+
+Ekf::Ekf(const Scenario& s) : Ekf(s, Registered(s)) {}
+
+Ekf::Ekf(const Scenario& s, std::shared_ptr<const Tracker> tracker)
+    : motion_(s), measurement_(s), model_(measurement_), tracker_(std::move(tracker)) {
+  if (tracker_ == nullptr) throw std::invalid_argument("Ekf: tracker is null");
+}
 
 Belief Ekf::Predict(const Belief& posterior) const {
   const Cov4& g = motion_.G();
@@ -23,55 +35,6 @@ Belief Ekf::Predict(const Belief& posterior) const {
   b.cov = g * posterior.cov * g.transpose() + motion_.Q();      // eq. 12
   b.cov = 0.5 * (b.cov + b.cov.transpose()).eval();
   RepairCovariance(&b.cov);
-  return b;
-}
-
-Belief Ekf::Update(const Belief& prediction, const Meas& y_m, const UavPair& q,
-                   EkfUpdateSummary* summary) const {
-  const State& x_pred = prediction.mean;
-  const Cov4& m_pred = prediction.cov;
-  // R at the predicted state (SPEC section 2).
-  const Eigen::Matrix2d r = measurement_.RangeCov_m2(PositionOf(x_pred), q);
-
-  State x_i = x_pred;
-  Eigen::Matrix<double, 4, 2> k = Eigen::Matrix<double, 4, 2>::Zero();
-  MeasJacobian e = MeasJacobian::Zero();
-  int iterations = 0;
-  double step = 0.0;
-  Meas innovation0 = Meas::Zero();
-  Eigen::Matrix2d s0 = Eigen::Matrix2d::Zero();
-  for (int i = 0; i < iekf_iterations_; ++i) {
-    const Meas y_hat = measurement_.Ranges_m(x_i, q, &e);  // eq. 10 (x c)
-    Eigen::Matrix2d s = e * m_pred * e.transpose() + r;
-    FloorInnovationCovariance(&s);
-    k = m_pred * e.transpose() * s.inverse();                // eq. 13
-    // Gauss-Newton iterate; for i = 0 (x_i = x_pred) this is eq. 14.
-    const Meas innovation = y_m - y_hat - e * (x_pred - x_i);
-    if (i == 0) {
-      innovation0 = innovation;
-      s0 = s;
-    }
-    const State x_next = x_pred + k * innovation;
-    step = (x_next - x_i).norm();
-    x_i = x_next;
-    ++iterations;
-    if (step < iekf_step_tol_m_) break;
-  }
-  // The covariance uses the linearization that produced the final iterate.
-  // eq. 15 in Joseph form.
-  const Cov4 i_ke = Cov4::Identity() - k * e;
-  Belief b;
-  b.mean = x_i;
-  b.cov = i_ke * m_pred * i_ke.transpose() + k * r * k.transpose();
-  b.cov = 0.5 * (b.cov + b.cov.transpose()).eval();
-  const bool repaired = RepairCovariance(&b.cov);
-  if (summary != nullptr) {
-    summary->covariance_repaired = repaired;
-    summary->iterations = iterations;
-    summary->last_step_m = step;
-    summary->innovation_m = innovation0;
-    summary->innovation_cov_m2 = s0;
-  }
   return b;
 }
 

@@ -1,69 +1,54 @@
-// Target tracker (SPEC section 2; the letter's eq. 11-15): the extended Kalman
-// filter on the per-leg delay measurement, and the iterated EKF of the
-// `tracker` switch, which the letter lacks.
+// The target filter of an episode (SPEC section 2; the letter's eq. 11-15):
+// the CV prediction (eq. 11-12), the same for every tracker, and the
+// measurement update of the tracker the scenario names (`tracker`, a name in
+// core/tracker_registry.h: ekf, iekf, ukf or a user's).
 //
 // The filter runs in range units (y = c tau [m]); this is the letter's filter
 // with the measurement equation multiplied by c (SPEC section 2 allows it).
 #ifndef BISAC_CORE_EKF_H_
 #define BISAC_CORE_EKF_H_
 
+#include <memory>
+
+#include "core/covariance_floor.h"
 #include "core/geometry.h"
 #include "core/measurement.h"
+#include "core/measurement_model.h"
 #include "core/motion.h"
 #include "core/scenario.h"
+#include "core/tracker.h"
 
 namespace bisac {
 
-// A Gaussian belief over the state: mean and covariance.
-struct Belief {
-  State mean;
-  Cov4 cov;
-};
-
-struct EkfUpdateSummary {
-  int iterations = 0;          // linearizations used (1 for the EKF)
-  double last_step_m = 0.0;    // IEKF: norm of the last iterate change
-  Meas innovation_m = Meas::Zero();   // y - e(x_pred) [m]
-  Eigen::Matrix2d innovation_cov_m2 = Eigen::Matrix2d::Zero();  // E M E^T + R
-  bool covariance_repaired = false;  // M[n] was not numerically PD (see RepairCovariance)
-};
-
-// Numerical covariance repair (chosen; issue 6). The Joseph form keeps M
-// positive definite in exact arithmetic, but at the edges of the allowed
-// scenario range (delay variances of 1e-30 m^2 against prior variances of
-// 1e8 m^2: condition numbers beyond 1/eps) rounding can leave it indefinite,
-// and the NEES negative. When a Cholesky factorization of the symmetric *m
-// fails, its eigenvalues are floored at kCovarianceFloor * max(lambda_max, 0)
-// (DBL_MIN if that is 0) and true is returned; otherwise *m is untouched and
-// false is returned, so ordinary scenarios are not changed by a bit.
-inline constexpr double kCovarianceFloor = 1e-12;
-bool RepairCovariance(Cov4* m);
-
 class Ekf {
  public:
+  // The tracker registered as s.tracker; throws std::invalid_argument for a
+  // name that is not registered (the scenario parser checks names first).
   explicit Ekf(const Scenario& s);
+  // A tracker not in the registry (a test's, or bisac.tracker_update's).
+  Ekf(const Scenario& s, std::shared_ptr<const Tracker> tracker);
 
   // eq. 11-12: x[n|n-1] = G x[n-1], M[n|n-1] = G M[n-1] G^T + Q.
   Belief Predict(const Belief& posterior) const;
 
-  // eq. 13-15 with the covariance in Joseph form
-  //   M = (I - K E) M[n|n-1] (I - K E)^T + K R K^T,
-  // E and R at the predicted state and the slot's UAV positions q.
-  // y_m is the range measurement c tau [m]. With tracker = iekf the update
-  // re-linearizes about its iterate (Gauss-Newton on the MAP cost) up to
-  // iekf_iterations times or until the step is below iekf_step_tol_m.
+  // The tracker's update with the range measurement y_m = c tau [m] at the
+  // slot's UAV positions q, through measurement_model(). For ekf: eq. 13-15
+  // with the covariance in Joseph form, E and R at the predicted state.
   Belief Update(const Belief& prediction, const Meas& y_m, const UavPair& q,
-                EkfUpdateSummary* summary = nullptr) const;
+                TrackerSummary* summary = nullptr) const {
+    return tracker_->Update(prediction, y_m, q, model_, summary);
+  }
 
   const MotionModel& motion() const { return motion_; }
   const DelayMeasurement& measurement() const { return measurement_; }
+  const MeasurementModel& measurement_model() const { return model_; }
+  const Tracker& tracker() const { return *tracker_; }
 
  private:
   MotionModel motion_;
   DelayMeasurement measurement_;
-  Tracker tracker_;
-  int iekf_iterations_;
-  double iekf_step_tol_m_;
+  RangeMeasurementModel model_;
+  std::shared_ptr<const Tracker> tracker_;
 };
 
 // Normalized estimation error squared (x - x_hat)^T M^-1 (x - x_hat), by a

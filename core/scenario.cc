@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "core/tracker_registry.h"
+
 namespace bisac {
 namespace {
 
@@ -102,6 +104,19 @@ class Checker {
            Cat({"must be an integer >= ", std::to_string(lo)}));
     }
   }
+  // A finite number in (lo, hi].
+  void AboveWithin(std::string_view field, double v, double lo, double hi, std::string_view why) {
+    Finite(field, v);
+    if (std::isfinite(v) && !(v > lo && v <= hi)) {
+      Fail(field, Fmt(v), Cat({"must be a finite number in (", Fmt(lo), ", ", Fmt(hi), "] ", why}));
+    }
+  }
+  // The name of a registered tracker (core/tracker_registry.h).
+  void TrackerName(std::string_view field, const std::string& name) {
+    if (FindTracker(name) == nullptr) {
+      Fail(field, Cat({"\"", name, "\""}), Cat({"must be ", TrackerNamesText()}));
+    }
+  }
   void FiniteVec(std::string_view field, const Vec2& v) {
     if (!v.allFinite()) {
       Fail(field, Cat({"(", Fmt(v.x()), ", ", Fmt(v.y()), ")"}), "both coordinates must be finite numbers [m]");
@@ -123,9 +138,6 @@ std::string_view ToString(ChannelErrorBound v) {
 }
 std::string_view ToString(ScaSurrogate v) {
   return v == ScaSurrogate::kProximal ? "proximal" : "letter";
-}
-std::string_view ToString(Tracker v) {
-  return v == Tracker::kEkf ? "ekf" : "iekf";
 }
 std::string_view ToString(Objective v) {
   return v == Objective::kCrb ? "crb" : "pcrb";
@@ -153,11 +165,6 @@ bool FromString(std::string_view s, ChannelErrorBound* v) {
 bool FromString(std::string_view s, ScaSurrogate* v) {
   if (s == "proximal") { *v = ScaSurrogate::kProximal; return true; }
   if (s == "letter") { *v = ScaSurrogate::kLetter; return true; }
-  return false;
-}
-bool FromString(std::string_view s, Tracker* v) {
-  if (s == "ekf") { *v = Tracker::kEkf; return true; }
-  if (s == "iekf") { *v = Tracker::kIekf; return true; }
   return false;
 }
 bool FromString(std::string_view s, Objective* v) {
@@ -211,6 +218,11 @@ bool Scenario::IsValid(std::string* why) const {
   c.Within("init_var_vel_m2ps2", init_var_vel_m2ps2, L::kMinVariance, L::kMaxVariance, "m^2/s^2");
   c.IntWithin("iekf_iterations", iekf_iterations, 1, L::kMaxIterations);
   c.Within("iekf_step_tol_m", iekf_step_tol_m, L::kMinStepTol_m, L::kMaxStepTol_m, "m");
+  c.TrackerName("tracker", tracker);
+  c.Within("ukf_alpha", ukf_alpha, L::kMinUkfAlpha, L::kMaxUkfParameter, "");
+  c.Within("ukf_beta", ukf_beta, -L::kMaxUkfParameter, L::kMaxUkfParameter, "");
+  c.AboveWithin("ukf_kappa", ukf_kappa, -4.0, L::kMaxUkfParameter,
+                "(n = 4 states: n + kappa > 0)");
   c.Position("uav1_start_m", uav1_start_m);
   c.Position("uav2_start_m", uav2_start_m);
   c.Within("min_separation_m", min_separation_m, 0.0, L::kMaxSeparation_m, "m");

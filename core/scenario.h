@@ -30,12 +30,6 @@ enum class ScaSurrogate {
   kProximal,  // the same plus (tau_k/2)|q - q^k|^2 (default).
 };
 
-// SPEC section 2: the tracker.
-enum class Tracker {
-  kEkf,   // eq. 11-15.
-  kIekf,  // iterated EKF (beyond the letter).
-};
-
 // SPEC section 5, "Objective": what the per-slot planners minimize.
 enum class Objective {
   kCrb,   // CRB(u_hat; q) = trace(P^-1), eq. 24 (the letter).
@@ -54,14 +48,12 @@ enum class InfeasiblePolicy {
 std::string_view ToString(LosAngle v);
 std::string_view ToString(ChannelErrorBound v);
 std::string_view ToString(ScaSurrogate v);
-std::string_view ToString(Tracker v);
 std::string_view ToString(Objective v);
 std::string_view ToString(InfeasiblePolicy v);
 // Parse the names printed by ToString; false on an unknown name.
 bool FromString(std::string_view s, LosAngle* v);
 bool FromString(std::string_view s, ChannelErrorBound* v);
 bool FromString(std::string_view s, ScaSurrogate* v);
-bool FromString(std::string_view s, Tracker* v);
 bool FromString(std::string_view s, Objective* v);
 bool FromString(std::string_view s, InfeasiblePolicy* v);
 
@@ -90,6 +82,10 @@ struct ScenarioLimits {
   static constexpr double kMinStepTol_m = 1e-15, kMaxStepTol_m = 1e3;  // IEKF step tolerance [m]
   static constexpr int kMaxIterations = 10000;      // IEKF and SCA caps
   static constexpr double kMaxPsi = 1e3;            // psi
+  // UKF scaling: alpha in [1e-4, 1e3] (the contract asks > 0; below 1e-4 the
+  // weights ~1/alpha^2 exceed 1e8 and the sums cancel every digit), beta in
+  // [-1e3, 1e3], kappa in (-4, 1e3].
+  static constexpr double kMinUkfAlpha = 1e-4, kMaxUkfParameter = 1e3;
 };
 
 struct Scenario {
@@ -134,9 +130,16 @@ struct Scenario {
   // --- EKF start (chosen): x_hat[1] = true x[1], M[1] = diag(...) ---
   double init_var_pos_m2 = 1.0;        // M[1] position variances [m^2].
   double init_var_vel_m2ps2 = 0.5;     // M[1] velocity variances [m^2/s^2].
-  Tracker tracker = Tracker::kEkf;     // SPEC section 2.
+  // SPEC section 2, "Trackers are components": the name of a registered
+  // tracker (core/tracker_registry.h): "ekf" (eq. 11-15), "iekf", "ukf" or a user's.
+  std::string tracker = "ekf";
   int iekf_iterations = 5;             // IEKF cap, SPEC section 2.
   double iekf_step_tol_m = 1e-9;       // IEKF stop on step norm [m].
+  // UKF sigma-point scaling (SPEC section 2; Wan & van der Merwe's defaults
+  // for a Gaussian prior: points at +-sqrt(n) sigma, W0m = 0):
+  double ukf_alpha = 1.0;   // alpha, spread of the points, > 0.
+  double ukf_beta = 2.0;    // beta, prior-knowledge term of W0c (2: Gaussian), finite.
+  double ukf_kappa = 0.0;   // kappa, secondary scaling, > -4 (n = 4 states).
 
   // --- UAVs (letter) ---
   Vec2 uav1_start_m{140.0, 100.0};  // q1[1] [m].

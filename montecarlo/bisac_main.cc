@@ -105,11 +105,13 @@ struct ScenarioArgs {
   std::string scenario_path;
   std::string gamma_text;
   std::optional<double> pt_dbm;
+  std::string tracker;
 
   void Add(CLI::App* cmd, bool with_pt) {
     cmd->add_option("--scenario", scenario_path, "scenario TOML file (default: the paper scenario)");
     cmd->add_option("--gamma-c-db", gamma_text, "SNR threshold gamma_c [dB] or 'off' (default: scenario)");
     if (with_pt) cmd->add_option("--pt-dbm", pt_dbm, "transmit power Pt [dBm] (default: scenario)");
+    cmd->add_option("--tracker", tracker, "tracker: ekf | iekf | ukf or a registered one (default: scenario)");
   }
 
   // Loads and validates; on failure sets *why to the message.
@@ -128,6 +130,7 @@ struct ScenarioArgs {
       }
       s->tx_power_dbm = *pt_dbm;
     }
+    if (!tracker.empty() && !bisac::ApplyTrackerOption(tracker, s, why)) return false;
     std::string inner;
     if (!s->IsValid(&inner)) {
       *why = "scenario: " + inner;
@@ -194,6 +197,8 @@ int main(int argc, char** argv) {
   run->add_option("--threads", run_threads, "OpenMP threads (default 2; results do not depend on it)");
   run->add_option("--trials", run_trials, "trials per sweep point (default: the campaign's; calibration_trials unchanged)");
   run->add_option("--seed", run_seed, "campaign seed (default: the campaign's)");
+  std::string run_tracker;  // empty: the campaign's
+  run->add_option("--tracker", run_tracker, "tracker of every point: ekf | iekf | ukf or a registered one (default: the campaign's)");
   run->add_flag("--quiet", run_quiet, "no progress on stderr");
   std::optional<double> run_progress_s;
   run->add_option("--progress-every", run_progress_s,
@@ -299,7 +304,8 @@ int main(int argc, char** argv) {
 
   if (run->parsed()) {
     bisac::Campaign campaign;
-    if (!bisac::LoadRunCampaign({campaign_path, run_trials, run_seed, run_threads}, &campaign, &why)) {
+    if (!bisac::LoadRunCampaign({campaign_path, run_trials, run_seed, run_threads,
+                                  run_tracker.empty() ? std::nullopt : std::optional(run_tracker)}, &campaign, &why)) {
       return Usage("run", why);
     }
     if (!ProgressEveryIsValid(run_progress_s, &why)) return Usage("run", why);
@@ -309,6 +315,7 @@ int main(int argc, char** argv) {
                                       "(0: no checkpoint)", run_checkpoint_s));
     }
     if (!run_shard.empty() || run_mpi) {
+      if (!run_tracker.empty()) return Usage("run", "--tracker: not with --shard or --mpi (set tracker in the campaign file)");
       bisac::ClusterRunArgs cargs;
       cargs.campaign_path = campaign_path;
       if (run_trials) cargs.trials = static_cast<std::uint64_t>(*run_trials);

@@ -1,5 +1,7 @@
 #include "montecarlo/runner.h"
 
+#include "core/tracker_registry.h"
+
 #include <algorithm>
 #include <bit>
 #include <chrono>
@@ -432,8 +434,26 @@ std::uint64_t PlannedCalibrationEpisodes(const Campaign& campaign) {
   return campaign.CalibratesPsi() ? campaign.calibration_trials : 0;
 }
 
+bool ApplyTrackerOption(const std::string& name, Scenario* s, std::string* why) {
+  if (FindTracker(name) == nullptr) {
+    *why = "--tracker = '" + name + "': must be " + TrackerNamesText();
+    return false;
+  }
+  s->tracker = name;
+  return true;
+}
+
 bool LoadRunCampaign(const RunArgs& args, Campaign* campaign, std::string* why) {
   if (!LoadCampaignFile(args.campaign_path, campaign, why)) return false;
+  if (args.tracker) {
+    for (const SweepAxis& axis : campaign->sweeps) {
+      if (axis.key == "tracker") {
+        *why = "--tracker: the campaign sweeps tracker (drop the option or the sweep)";
+        return false;
+      }
+    }
+    if (!ApplyTrackerOption(*args.tracker, &campaign->scenario, why)) return false;
+  }
   if (args.threads < 1) {
     *why = "--threads = " + std::to_string(args.threads) + ": must be an integer >= 1";
     return false;

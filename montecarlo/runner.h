@@ -232,9 +232,15 @@ struct RunArgs {
   std::optional<std::int64_t> trials;  // signed: "-5" is an error, not 2^64 - 5
   std::optional<std::int64_t> seed;
   int threads = 2;
+  std::optional<std::string> tracker;  // --tracker: every point's tracker
 };
 
-// Loads the campaign file, checks --threads, applies --trials and --seed and
+// --tracker NAME: sets s->tracker to a registered tracker; false with *why =
+// "--tracker = 'x': must be \"ekf\", \"iekf\" or \"ukf\"" otherwise.
+bool ApplyTrackerOption(const std::string& name, Scenario* s, std::string* why);
+
+// Loads the campaign file, checks --threads, applies --trials, --seed and --tracker (refused
+// when the campaign sweeps tracker) and
 // checks the campaign. False with *why = the command line's message (without
 // "bisac run: error: ").
 bool LoadRunCampaign(const RunArgs& args, Campaign* campaign, std::string* why);

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "core/tracker_registry.h"
 #include "montecarlo/text_file.h"
 
 namespace bisac {
@@ -75,9 +76,20 @@ const std::vector<Field>& Fields() {
       BISAC_REAL(target_heading_deg, "a finite number [deg]"),
       BISAC_REAL(init_var_pos_m2, "a number > 0 [m^2]"),
       BISAC_REAL(init_var_vel_m2ps2, "a number > 0 [m^2/s^2]"),
-      BISAC_CHOICE(tracker, "\"ekf\" or \"iekf\""),
+      // A registered tracker's name; the message lists the names registered
+      // when it is written (AllowedText), so a user's tracker shows too.
+      Field{{"tracker", FieldKind::kChoice, "a registered tracker"}, {}, {}, {},
+            [](Scenario* s, std::string_view v) {
+              if (FindTracker(v) == nullptr) return false;
+              s->tracker = std::string(v);
+              return true;
+            },
+            [](const Scenario& s) { return s.tracker; }},
       BISAC_INT(iekf_iterations, "an integer >= 1"),
       BISAC_REAL(iekf_step_tol_m, "a number > 0 [m]"),
+      BISAC_REAL(ukf_alpha, "a number in [1e-4, 1e3] (> 0)"),
+      BISAC_REAL(ukf_beta, "a number in [-1e3, 1e3]"),
+      BISAC_REAL(ukf_kappa, "a number in (-4, 1e3] (n + kappa > 0, n = 4)"),
       BISAC_VEC2(uav1_start_m),
       BISAC_VEC2(uav2_start_m),
       BISAC_REAL(min_separation_m, "a number >= 0 [m]"),
@@ -105,6 +117,12 @@ const std::vector<Field>& Fields() {
 #undef BISAC_INT
 #undef BISAC_VEC2
 #undef BISAC_CHOICE
+
+// What a message says is allowed: the field's text, and for `tracker` the
+// names registered now.
+std::string AllowedText(const Field& f) {
+  return f.info.name == "tracker" ? TrackerNamesText() : f.info.allowed;
+}
 
 const Field* FindField(std::string_view key) {
   for (const Field& f : Fields()) {
@@ -184,7 +202,7 @@ bool SetScenarioField(std::string_view key, const toml::node& value,
     case FieldKind::kChoice: {
       const std::optional<std::string_view> v = value.value<std::string_view>();
       if (!value.is_string() || !f->choice(s, *v)) {
-        return Fail(why, key, text, f->info.allowed);
+        return Fail(why, key, text, AllowedText(*f));
       }
       return true;
     }

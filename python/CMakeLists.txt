@@ -35,6 +35,7 @@ pybind11_add_module(bisac_python MODULE NO_EXTRAS  # no LTO: the libraries are n
   bisac_module.cc
   interruptible_call.cc
   python_values.cc
+  tracker_binding.cc  # bisac.tracker_update
 )
 add_library(bisac::python ALIAS bisac_python)
 target_link_libraries(bisac_python PRIVATE bisac::montecarlo bisac::options)

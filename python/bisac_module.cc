@@ -21,6 +21,7 @@
 #include "montecarlo/summary_writer.h"
 #include "python/interruptible_call.h"
 #include "python/python_values.h"
+#include "python/tracker_binding.h"
 
 namespace py = pybind11;
 
@@ -78,10 +79,11 @@ std::string EpisodeTrace(const std::string& scheme_text, const std::string& fixe
 // `bisac run`: (summary.csv text, meta.json as a dict, psi); with `out`, the
 // campaign's files are written there as the command line writes them.
 py::tuple Run(const std::string& campaign_path, std::optional<std::int64_t> trials,
-              std::optional<std::int64_t> seed, int threads, const std::string& out) {
+              std::optional<std::int64_t> seed, int threads, const std::string& out,
+              const std::optional<std::string>& tracker) {
   Campaign campaign;
   std::string why;
-  if (!LoadRunCampaign({campaign_path, trials, seed, threads}, &campaign, &why)) {
+  if (!LoadRunCampaign({campaign_path, trials, seed, threads, tracker}, &campaign, &why)) {
     throw py::value_error(why);
   }
   std::atomic<int> stop{0};
@@ -128,5 +130,6 @@ PYBIND11_MODULE(_bisac, m) {
         py::arg("trial"), py::arg("gamma_c_db"), py::arg("pt_dbm"), py::arg("scenario_path"),
         py::arg("overrides"));
   m.def("run", &bp::Run, py::arg("campaign"), py::arg("trials"), py::arg("seed"),
-        py::arg("threads"), py::arg("out"));
+        py::arg("threads"), py::arg("out"), py::arg("tracker") = py::none());
+  bp::DefineTrackerUpdate(m);
 }

@@ -80,7 +80,7 @@ tx_power_dbm = [35.5]
   EXPECT_EQ(p[1].values, (std::vector<std::string>{"iekf", "30", "35.5"}));
   EXPECT_EQ(p[2].values, (std::vector<std::string>{"ekf", "off", "35.5"}));
   EXPECT_EQ(p[3].values, (std::vector<std::string>{"ekf", "30", "35.5"}));
-  EXPECT_EQ(p[1].scenario.tracker, Tracker::kIekf);
+  EXPECT_EQ(p[1].scenario.tracker, "iekf");
   EXPECT_EQ(*p[1].scenario.snr_threshold_db, 30.0);
   EXPECT_EQ(p[3].scenario.tx_power_dbm, 35.5);
   EXPECT_EQ(p[3].scenario.num_slots, 5);

@@ -205,7 +205,7 @@ TEST(EkfUpdate, IekfWithOneIterationEqualsEkf) {
   Scenario s_ekf;
   s_ekf.reflection_power = 1.0;
   Scenario s_iekf = s_ekf;
-  s_iekf.tracker = Tracker::kIekf;
+  s_iekf.tracker = "iekf";
   s_iekf.iekf_iterations = 1;
   const Ekf ekf(s_ekf), iekf(s_iekf);
   std::mt19937_64 rng(12);
@@ -239,11 +239,11 @@ TEST(EkfUpdate, IekfFixedPointIsStationaryForTheMapCost) {
   // range noise), which shows the check has teeth.
   Scenario s;
   s.reflection_power = 1.0;
-  s.tracker = Tracker::kIekf;
+  s.tracker = "iekf";
   s.iekf_iterations = 50;
   const Ekf iekf(s);
   Scenario s_ekf = s;
-  s_ekf.tracker = Tracker::kEkf;
+  s_ekf.tracker = "ekf";
   const Ekf ekf(s_ekf);
   const double kappa = HandKappa(s);
   std::mt19937_64 rng(13);
@@ -343,7 +343,7 @@ RunStats Simulate(const Scenario& s, int runs, std::uint64_t seed) {
   return st;
 }
 
-Scenario Config(Tracker tracker, double reflection_power) {
+Scenario Config(const std::string& tracker, double reflection_power) {
   Scenario s;
   s.tracker = tracker;
   s.reflection_power = reflection_power;
@@ -360,11 +360,11 @@ constexpr int kRuns = 500;
 constexpr std::uint64_t kSeed = 20240915;
 
 TEST(EkfCovariance, StaysSymmetricPositiveDefiniteOver30Slots) {
-  for (Tracker t : {Tracker::kEkf, Tracker::kIekf}) {
+  for (const char* t : {"ekf", "iekf", "ukf"}) {
     for (double xi : {1e-6, 1.0}) {
       const RunStats st = Simulate(Config(t, xi), 20, kSeed + 1);
-      EXPECT_TRUE(st.always_symmetric) << ToString(t) << " |xi|^2 = " << xi;
-      EXPECT_TRUE(st.always_spd) << ToString(t) << " |xi|^2 = " << xi;
+      EXPECT_TRUE(st.always_symmetric) << t << " |xi|^2 = " << xi;
+      EXPECT_TRUE(st.always_spd) << t << " |xi|^2 = " << xi;
     }
   }
 }
@@ -413,8 +413,8 @@ TEST(EkfConsistency, AneesIsFourAtTheDefaultReflectionPower) {
   // and a filter whose ANEES really is 4 passes; a linearization or gain error
   // that mis-scales the covariance by 10 % moves the ANEES by ~0.4 and fails.
   // An independent model of the contract gives 4.17 (EKF) and 3.94 (IEKF).
-  const RunStats ekf = Simulate(Config(Tracker::kEkf, 1e-6), kRuns, kSeed);
-  const RunStats iekf = Simulate(Config(Tracker::kIekf, 1e-6), kRuns, kSeed);
+  const RunStats ekf = Simulate(Config("ekf", 1e-6), kRuns, kSeed);
+  const RunStats iekf = Simulate(Config("iekf", 1e-6), kRuns, kSeed);
   Print("EKF  |xi|^2=1e-6", ekf);
   Print("IEKF |xi|^2=1e-6", iekf);
   EXPECT_NEAR(ekf.anees, 4.0, 0.25);
@@ -437,8 +437,8 @@ TEST(EkfConsistency, AtUnitReflectionPowerOnlyTheIekfIsConsistentAndEfficient) {
   // over all runs and slots against the mean of CRB(u_true; q1, q2) over the
   // same runs and slots: sqrt(RMSE^2 / mean CRB) within 10 % of 1 (its Monte
   // Carlo error with 14500 two-dimensional errors is ~0.6 %).
-  const RunStats ekf = Simulate(Config(Tracker::kEkf, 1.0), kRuns, kSeed);
-  const RunStats iekf = Simulate(Config(Tracker::kIekf, 1.0), kRuns, kSeed);
+  const RunStats ekf = Simulate(Config("ekf", 1.0), kRuns, kSeed);
+  const RunStats iekf = Simulate(Config("iekf", 1.0), kRuns, kSeed);
   Print("EKF  |xi|^2=1", ekf);
   Print("IEKF |xi|^2=1", iekf);
   EXPECT_GT(ekf.anees, 100.0);

@@ -144,7 +144,7 @@ class Generator {
     maybe(&s->iekf_step_tol_m, L::kMinStepTol_m, L::kMaxStepTol_m, true);
     if (Pick(every) == 0) s->iekf_iterations = Pick(2) ? 1 : 50;
     if (Pick(every) == 0) s->sca_max_iterations = Pick(2) ? 1 : 200;
-    if (Pick(every) == 0) s->tracker = Tracker::kIekf;
+    if (Pick(every) == 0) s->tracker = Pick(2) ? "iekf" : "ukf";
     if (Pick(every) == 0) s->channel_error_bound = ChannelErrorBound::kPerSlot;
     if (Pick(every) == 0) s->sca_surrogate = ScaSurrogate::kLetter;
     if (Pick(every) == 0) s->target_start_m = Point(ScenarioLimits::kMaxCoordinate_m);

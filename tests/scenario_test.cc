@@ -39,7 +39,7 @@ TEST(ScenarioValid, DefaultIsValid) {
   ASSERT_TRUE(s.snr_threshold_db.has_value());
   EXPECT_EQ(*s.snr_threshold_db, 25.0);
   EXPECT_EQ(s.los_angle, LosAngle::kElevation);
-  EXPECT_EQ(s.tracker, Tracker::kEkf);
+  EXPECT_EQ(s.tracker, "ekf");
   EXPECT_EQ(s.iekf_iterations, 5);
   EXPECT_EQ(s.sca_surrogate, ScaSurrogate::kProximal);
 }
@@ -227,11 +227,6 @@ TEST(ScenarioEnums, ToStringFromStringRoundTrip) {
     EXPECT_TRUE(FromString(ToString(v), &back));
     EXPECT_EQ(back, v);
   }
-  for (Tracker v : {Tracker::kEkf, Tracker::kIekf}) {
-    Tracker back = v == Tracker::kEkf ? Tracker::kIekf : Tracker::kEkf;
-    EXPECT_TRUE(FromString(ToString(v), &back));
-    EXPECT_EQ(back, v);
-  }
   for (ScaSurrogate v : {ScaSurrogate::kLetter, ScaSurrogate::kProximal}) {
     ScaSurrogate back = v == ScaSurrogate::kLetter ? ScaSurrogate::kProximal : ScaSurrogate::kLetter;
     EXPECT_TRUE(FromString(ToString(v), &back));
@@ -249,9 +244,6 @@ TEST(ScenarioEnums, ToStringFromStringRoundTrip) {
   LosAngle a = LosAngle::kElevation;
   EXPECT_FALSE(FromString("Elevation", &a));
   EXPECT_FALSE(FromString("", &a));
-  Tracker t = Tracker::kEkf;
-  EXPECT_FALSE(FromString("ukf", &t));
-  EXPECT_EQ(t, Tracker::kEkf);
 }
 
 class ScenarioFileTest : public ::testing::Test {
@@ -289,7 +281,7 @@ TEST_F(ScenarioFileTest, LoadsFieldsOverTheDefaults) {
   EXPECT_FALSE(s.snr_threshold_db.has_value());
   EXPECT_EQ(s.uav1_start_m, Vec2(150.5, -20.0));
   EXPECT_EQ(s.los_angle, LosAngle::kLetter);
-  EXPECT_EQ(s.tracker, Tracker::kIekf);
+  EXPECT_EQ(s.tracker, "iekf");
   EXPECT_EQ(s.reflection_power, 1e-3);
   // Untouched fields keep the paper defaults.
   EXPECT_EQ(s.slot_s, 0.5);
@@ -320,7 +312,7 @@ TEST_F(ScenarioFileTest, JsonRoundTripOfEveryField) {
   s.path_loss_exponent = 2.2;
   s.los_angle = LosAngle::kLetter;
   s.reflection_power = 1.0;
-  s.tracker = Tracker::kIekf;
+  s.tracker = "iekf";
   s.iekf_iterations = 9;
   s.uav1_start_m = Vec2(10.25, -3.5);
   s.uav2_start_m = Vec2(300.0, 0.125);
@@ -343,7 +335,7 @@ TEST_F(ScenarioFileTest, JsonRoundTripOfEveryField) {
   EXPECT_EQ(back.num_slots, 12);
   EXPECT_EQ(back.uav2_start_m, Vec2(300.0, 0.125));
   EXPECT_EQ(back.psi, 2.5e-7);
-  EXPECT_EQ(back.tracker, Tracker::kIekf);
+  EXPECT_EQ(back.tracker, "iekf");
   EXPECT_EQ(back.channel_error_bound, ChannelErrorBound::kPerSlot);
   // The default scenario round-trips too, and snr_threshold_db is then 25.
   const nlohmann::json jd = ScenarioToJson(Scenario{});

@@ -93,11 +93,31 @@ def eval(u, q1, q2, *, eps=None, gamma_c_db=None, pt_dbm=None, scenario=None):  
                        _text(pt_dbm), path, overrides)
 
 
-def episode(scheme, *, fixed="f1", seed=1, trial=0, gamma_c_db=None, pt_dbm=None, scenario=None):
+def _with_tracker(path, overrides, tracker):
+    """Applies tracker= over a scenario given as a dict (a copy) or as a file
+    (whose own tracker field it replaces)."""
+    if tracker is None:
+        return path, overrides
+    if not isinstance(tracker, str):
+        raise TypeError(f"tracker must be a tracker's name (str), not {type(tracker).__name__}")
+    if path:
+        import tomllib
+        with open(path, "rb") as f:
+            fields = tomllib.load(f)
+        fields["tracker"] = tracker
+        return "", fields
+    fields = dict(overrides or {})
+    fields["tracker"] = tracker
+    return "", fields
+
+
+def episode(scheme, *, fixed="f1", seed=1, trial=0, gamma_c_db=None, pt_dbm=None, scenario=None,
+            tracker=None):
     """One closed-loop episode of `scheme` (static, semi_dynamic, maneuverable,
     non_robust): {trace column: numpy array}, one entry per slot, the columns
-    of `bisac episode --trace`. The GIL is released while it runs."""
-    path, overrides = _scenario(scenario)
+    of `bisac episode --trace`. tracker: "ekf", "iekf", "ukf" or a registered
+    tracker (default: the scenario's). The GIL is released while it runs."""
+    path, overrides = _with_tracker(*_scenario(scenario), tracker)
     if isinstance(seed, bool) or isinstance(trial, bool):
         raise TypeError("seed and trial must be integers")
     return _columns(_bisac.episode(str(scheme), str(fixed), int(seed), int(trial), _text(gamma_c_db),
@@ -117,13 +137,40 @@ class RunSummary(dict):
         self.meta = meta
 
 
-def run(campaign, *, trials=None, seed=None, threads=2, out=None):
+def run(campaign, *, trials=None, seed=None, threads=2, out=None, tracker=None):
     """Runs a campaign TOML file as `bisac run` does and returns its
     RunSummary. trials / seed override the campaign's; threads: OpenMP threads
     (results do not depend on it); out: a folder to write summary.csv,
     timing.csv, trajectories.csv and meta.json into (default: nothing is
     written). The GIL is released while it runs; Ctrl-C stops it
-    (KeyboardInterrupt) within about one trial."""
+    (KeyboardInterrupt) within about one trial. tracker: every point's tracker
+    (as `bisac run --tracker`; refused when the campaign sweeps tracker)."""
     csv_text, meta, psi = _bisac.run(os.fspath(campaign), trials, seed, threads,
-                                     "" if out is None else os.fspath(out))
+                                     "" if out is None else os.fspath(out), tracker=tracker)
     return RunSummary(_columns(csv_text), psi, meta)
+
+
+def tracker_names():
+    """The registered trackers' names: "ekf", "iekf", "ukf", then any a
+    linked-in C++ file registered (core/tracker_registry.h)."""
+    return list(_bisac.tracker_names())
+
+
+def tracker_update(name, mean, cov, y_m, q1, q2, *, scenario=None):
+    """One measurement update of tracker `name` (ekf, iekf, ukf, ...) with the
+    episode's own code (R at the predicted state). mean (4,), cov (4, 4): the
+    predicted belief x[n|n-1] = (x, y, vx, vy) [m, m/s] and M[n|n-1]; y_m: the
+    range measurement c tau per leg (2,) [m]; q1, q2: the UAV positions (x, y)
+    [m]; scenario: dict of scenario fields or a scenario TOML file (default:
+    the paper scenario). Returns a dict: mean (4,), cov (4, 4) (the posterior),
+    innovation_m (2,) [m], innovation_cov_m2 (2, 2) [m^2], iterations (int),
+    covariance_repaired (bool)."""
+    path, overrides = _scenario(scenario)
+    arrays = []
+    for what, value, shape in [("mean", mean, (4,)), ("cov", cov, (4, 4)), ("y_m", y_m, (2,)),
+                               ("q1", q1, (2,)), ("q2", q2, (2,))]:
+        a = np.asarray(value, dtype=np.float64)
+        if a.shape != shape:
+            raise ValueError(f"{what}: must have shape {shape}, not {a.shape}")
+        arrays.append(a)
+    return _bisac.tracker_update(str(name), *arrays, path, overrides)
