@@ -319,7 +319,8 @@ FIGURES = [("fig2_convergence", "Fig. 2: CRB vs SCA iteration, Pt 30-45 dBm"),
            ("rmse_vs_bounds", "RMSE with √PCRB and √CRB per scheme"),
            ("outage_vs_gamma", "Outage vs γc, robust against non-robust"),
            ("coverage", "Coverage of the channel-error bound"),
-           ("consistency_nees", "Per-slot mean NEES against its 95 % χ² band, EKF and IEKF")]
+           ("consistency_nees", "Per-slot mean NEES against its 95 % χ² band and each ANEES with both "
+                                 "intervals, EKF, IEKF and UKF")]
 
 
 def calibration_text(cal):
@@ -444,9 +445,19 @@ def main():
         csum = read_csv(os.path.join(cons, "summary.csv"))
         plot_consistency.check_bands(csum)
         plot_consistency.fig_consistency(csum, cmeta, SCHEMES, LABELS, style, figs)
-        sections.append(("Filter consistency: ANEES, EKF against IEKF, γc = 25 dB (slots 2..N; "
-                         "`bisac run montecarlo/campaigns/consistency.toml`)",
+        sections.append(("Filter consistency: ANEES (mean NEES of the 4-dim state, consistent: 4) "
+                         "with both 95 % intervals, EKF, IEKF and UKF, γc = 25 dB (slots 2..N; "
+                         "`bisac run montecarlo/campaigns/consistency.toml`; verdicts on the "
+                         "per-trial interval)",
                          plot_consistency.anees_table(csum, SCHEMES), cmeta))
+        unit = os.path.join(parent, "unit_reflection")
+        if os.path.exists(os.path.join(unit, "summary.csv")):
+            usum = read_csv(os.path.join(unit, "summary.csv"))
+            plot_consistency.check_bands(usum)
+            sections.append(("|ξ|² = 1: RMSE against √PCRB and ANEES, EKF, IEKF and UKF, γc = 25 dB "
+                             "(slots 2..N; `bisac run montecarlo/campaigns/unit_reflection.toml`)",
+                             plot_consistency.unit_reflection_table(usum, SCHEMES),
+                             figstyle.run_meta(unit)))
     else:
         print(f"plot.py: {cons}/summary.csv not found: no consistency figure", file=sys.stderr)
         done.discard("consistency_nees")

@@ -174,7 +174,7 @@ TEST(CliBadInput, EveryScenarioFieldRejectsAWrongValue) {
       {"psi = -1.0\n", "psi"},                     {"tx_power_dbm = nan\n", "tx_power_dbm"},
       {"tx_power_dbm = 1e300\n", "tx_power_dbm"}, {"snr_threshold_db = inf\n", "snr_threshold_db"},
       {"num_tx_antennas = 0\n", "num_tx_antennas"}, {"uav1_start_m = [1.0, nan]\n", "uav1_start_m"},
-      {"tracker = \"ukf\"\n", "tracker"},         {"bogus_key = 1\n", "bogus_key"},
+      {"tracker = \"kalman\"\n", "tracker"},         {"bogus_key = 1\n", "bogus_key"},
       // Finite but beyond the ScenarioLimits ranges (once: infinite distances, a NaN FIM).
       {"altitude1_m = 1e300\n", "altitude1_m"},   {"reflection_power = 1e300\n", "reflection_power"},
       {"speed_of_light_mps = 1e-300\n", "speed_of_light_mps"}, {"num_slots = 100000\n", "num_slots"},
