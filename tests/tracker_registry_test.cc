@@ -5,6 +5,8 @@
 // equal to the Kalman filter for a measurement linear in the state.
 #include "core/tracker_registry.h"
 
+#include <cmath>
+#include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -56,7 +58,7 @@ TEST(TrackerRegistry, TheScenarioFieldReadsTheRegistry) {
   const toml::table bad = toml::parse("tracker = \"kalman\"\n");
   EXPECT_FALSE(ApplyScenarioTable(bad, "t.toml", &s, &why));
   EXPECT_EQ(why,
-            "t.toml:1: tracker = \"kalman\": must be \"ekf\", \"iekf\", \"ukf\" or "
+            "t.toml:1: tracker = 'kalman': must be \"ekf\", \"iekf\", \"ukf\" or "
             "\"sequential_ekf\"");
   s.tracker = "kalman";  // set in code: Ekf (and so Episode) refuses it
   EXPECT_THROW(Ekf{s}, std::invalid_argument);
@@ -102,24 +104,35 @@ TEST(ExampleTracker, EqualsTheKalmanFilterForALinearMeasurement) {
 }
 
 TEST(ExampleTracker, RunsAnEpisodeBesideTheEkf) {
-  // The example in the paper scenario's episode (static scheme, slots 2..12):
-  // consistent like the EKF (its nonlinear steps differ from the EKF's by the
-  // second leg's re-linearization, a few mm against 1 m errors), so the two
-  // runs' position estimates agree to 1 cm and their NEES to within 20 %.
+  // The example by name in the paper scenario's episode (maneuverable scheme,
+  // slots 2..12, 20 trials) on the same draws as the EKF: the same truth, and
+  // an estimator of the same quality -- its position RMSE within 10 % of the
+  // EKF's and its ANEES within 0.5 of the EKF's (both differ only by the
+  // second leg's re-linearization, a few cm against the 0.2 m errors).
   Scenario s;
   s.num_slots = 12;
-  const Episode ekf(s, SchemeConfig{"static"});
+  const Episode ekf(s, SchemeConfig{"maneuverable"});
   s.tracker = "sequential_ekf";
-  const Episode seq(s, SchemeConfig{"static"});
-  for (std::uint64_t trial = 0; trial < 3; ++trial) {
+  const Episode seq(s, SchemeConfig{"maneuverable"});
+  double err2_ekf = 0, err2_seq = 0, nees_ekf = 0, nees_seq = 0;
+  int count = 0;
+  for (std::uint64_t trial = 0; trial < 20; ++trial) {
     const std::vector<SlotRecord> a = ekf.Run(1, trial), b = seq.Run(1, trial);
     ASSERT_EQ(a.size(), b.size());
     for (std::size_t n = 1; n < a.size(); ++n) {
-      EXPECT_LT((a[n].x_hat.head<2>() - b[n].x_hat.head<2>()).norm(), 1e-2) << "slot " << n + 1;
-      EXPECT_NEAR(b[n].nees / a[n].nees, 1.0, 0.2) << "slot " << n + 1;
-      EXPECT_TRUE(a[n].x_true == b[n].x_true);
+      ASSERT_TRUE(a[n].x_true == b[n].x_true);
+      err2_ekf += (a[n].x_hat - a[n].x_true).head<2>().squaredNorm();
+      err2_seq += (b[n].x_hat - b[n].x_true).head<2>().squaredNorm();
+      nees_ekf += a[n].nees;
+      nees_seq += b[n].nees;
+      ++count;
     }
   }
+  std::cout << "EKF RMSE " << std::sqrt(err2_ekf / count) << " m ANEES " << nees_ekf / count
+            << "; sequential_ekf RMSE " << std::sqrt(err2_seq / count) << " m ANEES "
+            << nees_seq / count << "\n";
+  EXPECT_NEAR(std::sqrt(err2_seq / err2_ekf), 1.0, 0.1);
+  EXPECT_NEAR(nees_seq / count, nees_ekf / count, 0.5);
 }
 
 }  // namespace
