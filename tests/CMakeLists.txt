@@ -158,7 +158,7 @@ set_tests_properties(install_consumer_test PROPERTIES TIMEOUT 300)
 # The Python module (issue 14): python/tests/test_*.py under pytest, with the
 # interpreter the module was built for (Debian's python3, python/CMakeLists.txt).
 if(TARGET bisac_python)
-  foreach(suite eval episode run examples)
+  foreach(suite eval episode run examples trackers)
     add_test(NAME python_${suite}_test
              COMMAND ${BISAC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${PROJECT_SOURCE_DIR}/python/tests/test_${suite}.py)
