@@ -121,7 +121,7 @@ if(BISAC_TEST_PYTHON3)
   # every page added later that is not in this list.
   set(BISAC_DOCS_PAGES README.md docs/README.md docs/model.md docs/campaigns.md
       docs/reliability.md docs/clusters.md docs/cli.md docs/optimizer.md docs/performance.md
-      docs/extending.md docs/python.md docs/cmake.md docs/checkpoints.md)
+      docs/extending.md docs/python.md docs/cmake.md docs/checkpoints.md docs/trackers.md)
   set(BISAC_DOCS_TEST ${BISAC_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands_test.py
       --source ${PROJECT_SOURCE_DIR} --bisac $<TARGET_FILE:bisac>)
   foreach(page IN LISTS BISAC_DOCS_PAGES)
