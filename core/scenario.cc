@@ -223,6 +223,11 @@ bool Scenario::IsValid(std::string* why) const {
   c.Within("ukf_beta", ukf_beta, -L::kMaxUkfParameter, L::kMaxUkfParameter, "");
   c.AboveWithin("ukf_kappa", ukf_kappa, -4.0, L::kMaxUkfParameter,
                 "(n = 4 states: n + kappa > 0)");
+  if (c.ok() && !(ukf_alpha * ukf_alpha * (4.0 + ukf_kappa) >= L::kMinUkfScale)) {
+    c.Fail("ukf_kappa", Fmt(ukf_kappa),
+           Cat({"with ukf_alpha = ", Fmt(ukf_alpha), ", n + lambda = ukf_alpha^2 (4 + ukf_kappa) = ",
+                Fmt(ukf_alpha * ukf_alpha * (4.0 + ukf_kappa)), " must be >= 1e-08"}));
+  }
   c.Position("uav1_start_m", uav1_start_m);
   c.Position("uav2_start_m", uav2_start_m);
   c.Within("min_separation_m", min_separation_m, 0.0, L::kMaxSeparation_m, "m");

@@ -86,6 +86,10 @@ struct ScenarioLimits {
   // weights ~1/alpha^2 exceed 1e8 and the sums cancel every digit), beta in
   // [-1e3, 1e3], kappa in (-4, 1e3].
   static constexpr double kMinUkfAlpha = 1e-4, kMaxUkfParameter = 1e3;
+  // n + lambda = alpha^2 (n + kappa) >= 1e-8: the weights 1/(2 (n + lambda))
+  // stay <= 5e7 (alpha = 1e-4 with kappa near -4 gave 1e17 and non-finite
+  // states in tests/robustness_test.cc).
+  static constexpr double kMinUkfScale = 1e-8;
 };
 
 struct Scenario {

@@ -89,7 +89,7 @@ const std::vector<Field>& Fields() {
       BISAC_REAL(iekf_step_tol_m, "a number > 0 [m]"),
       BISAC_REAL(ukf_alpha, "a number in [1e-4, 1e3] (> 0)"),
       BISAC_REAL(ukf_beta, "a number in [-1e3, 1e3]"),
-      BISAC_REAL(ukf_kappa, "a number in (-4, 1e3] (n + kappa > 0, n = 4)"),
+      BISAC_REAL(ukf_kappa, "a number in (-4, 1e3] with ukf_alpha^2 (4 + ukf_kappa) >= 1e-8"),
       BISAC_VEC2(uav1_start_m),
       BISAC_VEC2(uav2_start_m),
       BISAC_REAL(min_separation_m, "a number >= 0 [m]"),

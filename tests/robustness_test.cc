@@ -145,6 +145,12 @@ class Generator {
     if (Pick(every) == 0) s->iekf_iterations = Pick(2) ? 1 : 50;
     if (Pick(every) == 0) s->sca_max_iterations = Pick(2) ? 1 : 200;
     if (Pick(every) == 0) s->tracker = Pick(2) ? "iekf" : "ukf";
+    maybe(&s->ukf_alpha, L::kMinUkfAlpha, L::kMaxUkfParameter, true);
+    maybe(&s->ukf_beta, -L::kMaxUkfParameter, L::kMaxUkfParameter, false);
+    maybe(&s->ukf_kappa, -4.0 + 1e-9, L::kMaxUkfParameter, false);  // (-4, 1e3]
+    if (s->ukf_alpha * s->ukf_alpha * (4.0 + s->ukf_kappa) < L::kMinUkfScale) {
+      s->ukf_kappa = L::kMinUkfScale / (s->ukf_alpha * s->ukf_alpha) - 4.0;  // the edge
+    }
     if (Pick(every) == 0) s->channel_error_bound = ChannelErrorBound::kPerSlot;
     if (Pick(every) == 0) s->sca_surrogate = ScaSurrogate::kLetter;
     if (Pick(every) == 0) s->target_start_m = Point(ScenarioLimits::kMaxCoordinate_m);

@@ -320,6 +320,10 @@ TEST(UkfScenario, FieldsAreValidatedWithClearErrors) {
       << why;
   s.ukf_kappa = -3.5;
   EXPECT_TRUE(s.IsValid(&why)) << why;
+  s.ukf_alpha = 1e-4;  // n + lambda = 1e-8 * 0.5 < 1e-8
+  EXPECT_FALSE(s.IsValid(&why));
+  EXPECT_EQ(why.rfind("ukf_kappa = -3.5: with ukf_alpha = 0.0001, n + lambda = ", 0), 0u) << why;
+  s.ukf_alpha = 1.0;
   s.ukf_beta = std::nan("");
   EXPECT_FALSE(s.IsValid(&why));
   EXPECT_EQ(why.rfind("ukf_beta = nan: must be a finite number", 0), 0u) << why;
