@@ -25,6 +25,7 @@
 #include "python/interruptible_call.h"
 #include "python/python_planner.h"
 #include "python/python_values.h"
+#include "python/tracker_binding.h"
 
 namespace py = pybind11;
 
@@ -108,10 +109,11 @@ void OverrideSchemes(const std::vector<std::string>& schemes, Campaign* campaign
 // whole run has succeeded (a planner's exception or Ctrl-C writes nothing).
 py::tuple Run(const std::string& campaign_path, std::optional<std::int64_t> trials,
               std::optional<std::int64_t> seed, int threads, const std::string& out,
-              const std::optional<std::vector<std::string>>& schemes) {
+              const std::optional<std::vector<std::string>>& schemes,
+              const std::optional<std::string>& tracker) {
   Campaign campaign;
   std::string why;
-  if (!LoadRunCampaign({campaign_path, trials, seed, threads}, &campaign, &why)) {
+  if (!LoadRunCampaign({campaign_path, trials, seed, threads, tracker}, &campaign, &why)) {
     throw py::value_error(why);
   }
   if (schemes) OverrideSchemes(*schemes, &campaign);
@@ -164,6 +166,7 @@ PYBIND11_MODULE(_bisac, m) {
         py::arg("trial"), py::arg("gamma_c_db"), py::arg("pt_dbm"), py::arg("scenario_path"),
         py::arg("overrides"));
   m.def("run", &bp::Run, py::arg("campaign"), py::arg("trials"), py::arg("seed"),
-        py::arg("threads"), py::arg("out"), py::arg("schemes"));
+        py::arg("threads"), py::arg("out"), py::arg("schemes"), py::arg("tracker") = py::none());
   bp::DefinePythonPlanners(m);
+  bp::DefineTrackerUpdate(m);
 }

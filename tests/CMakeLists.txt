@@ -53,6 +53,9 @@ bisac_add_test(channel_error_test)
 bisac_add_test(measurement_test)
 bisac_add_test(crb_test)
 bisac_add_test(ekf_test)
+bisac_add_test(ukf_test)
+# docs/extending.md's example tracker, linked into the test as an object (its registration line).
+bisac_add_test(tracker_registry_test ${PROJECT_SOURCE_DIR}/examples/tracker/sequential_ekf_tracker.cc)
 bisac_add_test(robust_snr_test)
 bisac_add_test(random_test)
 bisac_add_test(scenario_test)
@@ -118,7 +121,7 @@ if(BISAC_TEST_PYTHON3)
   # every page added later that is not in this list.
   set(BISAC_DOCS_PAGES README.md docs/README.md docs/model.md docs/campaigns.md
       docs/reliability.md docs/clusters.md docs/cli.md docs/optimizer.md docs/performance.md
-      docs/extending.md docs/python.md docs/cmake.md docs/checkpoints.md)
+      docs/extending.md docs/python.md docs/cmake.md docs/checkpoints.md docs/trackers.md)
   set(BISAC_DOCS_TEST ${BISAC_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands_test.py
       --source ${PROJECT_SOURCE_DIR} --bisac $<TARGET_FILE:bisac>)
   foreach(page IN LISTS BISAC_DOCS_PAGES)
@@ -160,7 +163,7 @@ set_tests_properties(install_consumer_test PROPERTIES TIMEOUT 300)
 # The Python module (issue 14): python/tests/test_*.py under pytest, with the
 # interpreter the module was built for (Debian's python3, python/CMakeLists.txt).
 if(TARGET bisac_python)
-  foreach(suite eval episode run examples planner installed notebook)
+  foreach(suite eval episode run examples planner installed notebook trackers)
     add_test(NAME python_${suite}_test
              COMMAND ${BISAC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${PROJECT_SOURCE_DIR}/python/tests/test_${suite}.py)

@@ -80,7 +80,7 @@ tx_power_dbm = [35.5]
   EXPECT_EQ(p[1].values, (std::vector<std::string>{"iekf", "30", "35.5"}));
   EXPECT_EQ(p[2].values, (std::vector<std::string>{"ekf", "off", "35.5"}));
   EXPECT_EQ(p[3].values, (std::vector<std::string>{"ekf", "30", "35.5"}));
-  EXPECT_EQ(p[1].scenario.tracker, Tracker::kIekf);
+  EXPECT_EQ(p[1].scenario.tracker, "iekf");
   EXPECT_EQ(*p[1].scenario.snr_threshold_db, 30.0);
   EXPECT_EQ(p[3].scenario.tx_power_dbm, 35.5);
   EXPECT_EQ(p[3].scenario.num_slots, 5);
@@ -174,7 +174,7 @@ const BadCase kBad[] = {
     {"empty sweep", "[sweep]\nsnr_threshold_db = []\n", 2, "snr_threshold_db"},
     {"unknown sweep key", "[sweep]\nbogus_key = [1, 2]\n", 2, "bogus_key"},
     {"sweep not an array", "[sweep]\ntx_power_dbm = 40\n", 2, "tx_power_dbm"},
-    {"sweep unknown tracker", "[sweep]\ntracker = [\"ekf\",\n \"ukf\"]\n", 3, "tracker"},
+    {"sweep unknown tracker", "[sweep]\ntracker = [\"ekf\",\n \"kalman\"]\n", 3, "tracker"},
     {"sweep of a vector field", "[sweep]\nuav1_start_m = [[1.0, 2.0]]\n", 2, "uav1_start_m"},
     {"sweep value out of range", "[sweep]\nnum_slots = [10, 1]\n", 2, "num_slots"},
     {"sweep fractional integer", "[sweep]\nnum_slots = [10.5]\n", 2, "num_slots"},

@@ -39,7 +39,7 @@ TEST(ScenarioValid, DefaultIsValid) {
   ASSERT_TRUE(s.snr_threshold_db.has_value());
   EXPECT_EQ(*s.snr_threshold_db, 25.0);
   EXPECT_EQ(s.los_angle, LosAngle::kElevation);
-  EXPECT_EQ(s.tracker, Tracker::kEkf);
+  EXPECT_EQ(s.tracker, "ekf");
   EXPECT_EQ(s.iekf_iterations, 5);
   EXPECT_EQ(s.sca_surrogate, ScaSurrogate::kProximal);
 }
@@ -81,6 +81,10 @@ TEST(ScenarioValid, RejectsEachBadInputNamingTheField) {
       {"init_var_vel_m2ps2", [](Scenario* s) { s->init_var_vel_m2ps2 = -1.0; }},
       {"iekf_iterations", [](Scenario* s) { s->iekf_iterations = 0; }},
       {"iekf_step_tol_m", [](Scenario* s) { s->iekf_step_tol_m = 0.0; }},
+      {"tracker", [](Scenario* s) { s->tracker = "kalman"; }},
+      {"ukf_alpha", [](Scenario* s) { s->ukf_alpha = 0.0; }},
+      {"ukf_beta", [](Scenario* s) { s->ukf_beta = kInf; }},
+      {"ukf_kappa", [](Scenario* s) { s->ukf_kappa = -4.0; }},
       {"uav1_start_m", [](Scenario* s) { s->uav1_start_m = Vec2(0.0, kInf); }},
       {"uav2_start_m", [](Scenario* s) { s->uav2_start_m = Vec2(kNan, kNan); }},
       {"min_separation_m", [](Scenario* s) { s->min_separation_m = -40.0; }},
@@ -157,6 +161,8 @@ TEST(ScenarioValid, EveryBoundedFieldAcceptsItsEndpointsAndRejectsBeyond) {
       {"init_var_pos_m2", &Scenario::init_var_pos_m2, L::kMinVariance, L::kMaxVariance},
       {"init_var_vel_m2ps2", &Scenario::init_var_vel_m2ps2, L::kMinVariance, L::kMaxVariance},
       {"iekf_step_tol_m", &Scenario::iekf_step_tol_m, L::kMinStepTol_m, L::kMaxStepTol_m},
+      {"ukf_alpha", &Scenario::ukf_alpha, L::kMinUkfAlpha, L::kMaxUkfParameter},
+      {"ukf_beta", &Scenario::ukf_beta, -L::kMaxUkfParameter, L::kMaxUkfParameter},
       {"min_separation_m", &Scenario::min_separation_m, 0.0, L::kMaxSeparation_m},
       {"max_speed_mps", &Scenario::max_speed_mps, L::kMinMaxSpeed_mps, L::kMaxSpeed_mps},
       {"psi", &Scenario::psi, 0.0, L::kMaxPsi},
@@ -227,11 +233,6 @@ TEST(ScenarioEnums, ToStringFromStringRoundTrip) {
     EXPECT_TRUE(FromString(ToString(v), &back));
     EXPECT_EQ(back, v);
   }
-  for (Tracker v : {Tracker::kEkf, Tracker::kIekf}) {
-    Tracker back = v == Tracker::kEkf ? Tracker::kIekf : Tracker::kEkf;
-    EXPECT_TRUE(FromString(ToString(v), &back));
-    EXPECT_EQ(back, v);
-  }
   for (ScaSurrogate v : {ScaSurrogate::kLetter, ScaSurrogate::kProximal}) {
     ScaSurrogate back = v == ScaSurrogate::kLetter ? ScaSurrogate::kProximal : ScaSurrogate::kLetter;
     EXPECT_TRUE(FromString(ToString(v), &back));
@@ -249,9 +250,6 @@ TEST(ScenarioEnums, ToStringFromStringRoundTrip) {
   LosAngle a = LosAngle::kElevation;
   EXPECT_FALSE(FromString("Elevation", &a));
   EXPECT_FALSE(FromString("", &a));
-  Tracker t = Tracker::kEkf;
-  EXPECT_FALSE(FromString("ukf", &t));
-  EXPECT_EQ(t, Tracker::kEkf);
 }
 
 class ScenarioFileTest : public ::testing::Test {
@@ -289,7 +287,7 @@ TEST_F(ScenarioFileTest, LoadsFieldsOverTheDefaults) {
   EXPECT_FALSE(s.snr_threshold_db.has_value());
   EXPECT_EQ(s.uav1_start_m, Vec2(150.5, -20.0));
   EXPECT_EQ(s.los_angle, LosAngle::kLetter);
-  EXPECT_EQ(s.tracker, Tracker::kIekf);
+  EXPECT_EQ(s.tracker, "iekf");
   EXPECT_EQ(s.reflection_power, 1e-3);
   // Untouched fields keep the paper defaults.
   EXPECT_EQ(s.slot_s, 0.5);
@@ -320,7 +318,7 @@ TEST_F(ScenarioFileTest, JsonRoundTripOfEveryField) {
   s.path_loss_exponent = 2.2;
   s.los_angle = LosAngle::kLetter;
   s.reflection_power = 1.0;
-  s.tracker = Tracker::kIekf;
+  s.tracker = "iekf";
   s.iekf_iterations = 9;
   s.uav1_start_m = Vec2(10.25, -3.5);
   s.uav2_start_m = Vec2(300.0, 0.125);
@@ -343,7 +341,7 @@ TEST_F(ScenarioFileTest, JsonRoundTripOfEveryField) {
   EXPECT_EQ(back.num_slots, 12);
   EXPECT_EQ(back.uav2_start_m, Vec2(300.0, 0.125));
   EXPECT_EQ(back.psi, 2.5e-7);
-  EXPECT_EQ(back.tracker, Tracker::kIekf);
+  EXPECT_EQ(back.tracker, "iekf");
   EXPECT_EQ(back.channel_error_bound, ChannelErrorBound::kPerSlot);
   // The default scenario round-trips too, and snr_threshold_db is then 25.
   const nlohmann::json jd = ScenarioToJson(Scenario{});

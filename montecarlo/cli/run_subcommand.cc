@@ -33,6 +33,7 @@ struct RunCommandOptions {
   std::string out_dir;  // "" = the campaign's output
   int threads = 2;
   std::optional<std::int64_t> trials, seed;  // signed: "-5" is an error, not 2^64 - 5
+  std::string tracker;  // "" = the campaign's
   bool quiet = false;
   std::optional<double> progress_every_s;
   std::string shard;  // "I/N" or ""
@@ -139,7 +140,9 @@ int RunLocally(const RunCommandOptions& o, const Campaign& campaign, const std::
 int RunRun(const RunCommandOptions& o, const Invocation& invocation) {
   std::string why;
   Campaign campaign;
-  if (!LoadRunCampaign({o.campaign_path, o.trials, o.seed, o.threads}, &campaign, &why)) {
+  if (!LoadRunCampaign({o.campaign_path, o.trials, o.seed, o.threads,
+                        o.tracker.empty() ? std::nullopt : std::optional(o.tracker)},
+                       &campaign, &why)) {
     return Usage("run", why);
   }
   if (!ProgressEveryIsValid(o.progress_every_s, &why)) return Usage("run", why);
@@ -150,6 +153,9 @@ int RunRun(const RunCommandOptions& o, const Invocation& invocation) {
   }
   if (o.report && (!o.shard.empty() || o.mpi)) {
     return Usage("run", "--report: not with --shard or --mpi (run `bisac report DIR` on the merged folder)");
+  }
+  if (!o.tracker.empty() && (!o.shard.empty() || o.mpi)) {
+    return Usage("run", "--tracker: not with --shard or --mpi (set tracker in the campaign file)");
   }
   if (!o.shard.empty() || o.mpi) return RunOnCluster(o, campaign, dir, invocation);
   return RunLocally(o, campaign, dir, invocation);
@@ -165,6 +171,7 @@ Subcommand AddRunCommand(CLI::App& app, const Invocation& invocation) {
   cmd->add_option("--threads", o->threads, "OpenMP threads (default 2; results do not depend on it)");
   cmd->add_option("--trials", o->trials, "trials per sweep point (default: the campaign's; calibration_trials unchanged)");
   cmd->add_option("--seed", o->seed, "campaign seed (default: the campaign's)");
+  cmd->add_option("--tracker", o->tracker, "tracker of every point: ekf | iekf | ukf or a registered one (default: the campaign's)");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
   cmd->add_option("--progress-every", o->progress_every_s,
                   "S: a progress line every S seconds even when stderr is not a terminal (job logs)");

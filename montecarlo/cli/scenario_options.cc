@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "montecarlo/eval_command.h"
+#include "montecarlo/runner.h"  // ApplyTrackerOption
 #include "montecarlo/scenario_file.h"
 
 namespace bisac {
@@ -13,6 +14,7 @@ void ScenarioOptions::Add(CLI::App* cmd, bool with_pt) {
   cmd->add_option("--scenario", scenario_path, "scenario TOML file (default: the paper scenario)");
   cmd->add_option("--gamma-c-db", gamma_text, "SNR threshold gamma_c [dB] or 'off' (default: scenario)");
   if (with_pt) cmd->add_option("--pt-dbm", pt_dbm, "transmit power Pt [dBm] (default: scenario)");
+  cmd->add_option("--tracker", tracker, "tracker: ekf | iekf | ukf or a registered one (default: scenario)");
 }
 
 bool ScenarioOptions::Resolve(Scenario* s, std::string* why) const {
@@ -30,6 +32,7 @@ bool ScenarioOptions::Resolve(Scenario* s, std::string* why) const {
     }
     s->tx_power_dbm = *pt_dbm;
   }
+  if (!tracker.empty() && !ApplyTrackerOption(tracker, s, why)) return false;
   std::string inner;
   if (!s->IsValid(&inner)) {
     *why = "scenario: " + inner;

@@ -19,6 +19,7 @@ struct ScenarioOptions {
   std::string scenario_path;     // --scenario: TOML file ("" = the paper scenario)
   std::string gamma_text;        // --gamma-c-db: gamma_c [dB] or "off" ("" = the scenario's)
   std::optional<double> pt_dbm;  // --pt-dbm: transmit power Pt [dBm] (absent = the scenario's)
+  std::string tracker;           // --tracker: a registered tracker's name ("" = the scenario's)
 
   // Adds the options to `cmd` (--pt-dbm only when with_pt: `convergence`
   // takes a list of powers of its own).

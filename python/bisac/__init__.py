@@ -61,7 +61,7 @@ except ImportError as _error:  # e.g. the source tree's python/: bisac.report st
 
 __version__ = "unknown" if isinstance(_bisac, _Missing) else _bisac.__version__
 __all__ = ["eval", "episode", "run", "build_info", "RunSummary", "register_planner", "schemes",
-           "SlotContext", "report"]
+           "SlotContext", "report", "tracker_names", "tracker_update"]
 
 
 def __getattr__(name):
@@ -181,15 +181,35 @@ def eval(u, q1, q2, *, eps=None, gamma_c_db=None, pt_dbm=None, scenario=None,  #
                  _text(pt_dbm), path, overrides, _text(objective), _mpp(mpp))
 
 
-def episode(scheme, *, fixed="f1", seed=1, trial=0, gamma_c_db=None, pt_dbm=None, scenario=None):
+def _with_tracker(path, overrides, tracker):
+    """Applies tracker= over a scenario given as a dict (a copy) or as a file
+    (whose own tracker field it replaces)."""
+    if tracker is None:
+        return path, overrides
+    if not isinstance(tracker, str):
+        raise TypeError(f"tracker must be a tracker's name (str), not {type(tracker).__name__}")
+    if path:
+        import tomllib
+        with open(path, "rb") as f:
+            fields = tomllib.load(f)
+        fields["tracker"] = tracker
+        return "", fields
+    fields = dict(overrides or {})
+    fields["tracker"] = tracker
+    return "", fields
+
+
+def episode(scheme, *, fixed="f1", seed=1, trial=0, gamma_c_db=None, pt_dbm=None, scenario=None,
+            tracker=None):
     """One closed-loop episode of `scheme`: {trace column: numpy array}, one
     entry per slot, the columns of `bisac episode --trace`. scheme: static,
     semi_dynamic (UAV-2 held at `fixed`, "f1" or "f2"; or semi_dynamic_f1,
     semi_dynamic_f2), maneuverable, non_robust, geometric, or a planner
-    registered with register_planner. The GIL is released while it runs
-    (a Python planner takes it for its calls); Ctrl-C stops it at the next
-    slot (KeyboardInterrupt)."""
-    path, overrides = _scenario(scenario)
+    registered with register_planner. tracker: "ekf", "iekf", "ukf" or a
+    registered tracker (default: the scenario's). The GIL is released while
+    it runs (a Python planner takes it for its calls); Ctrl-C stops it at the
+    next slot (KeyboardInterrupt)."""
+    path, overrides = _with_tracker(*_scenario(scenario), tracker)
     if isinstance(seed, bool) or isinstance(trial, bool):
         raise TypeError("seed and trial must be integers")
     return _columns(_call(_bisac.episode, str(scheme), str(fixed), int(seed), int(trial),
@@ -209,7 +229,8 @@ class RunSummary(dict):
         self.meta = meta
 
 
-def run(campaign, *, trials=None, seed=None, threads=2, out=None, schemes=None, report=False):
+def run(campaign, *, trials=None, seed=None, threads=2, out=None, schemes=None, tracker=None,
+        report=False):
     """Runs a campaign TOML file as `bisac run` does and returns its
     RunSummary. trials / seed override the campaign's; threads: OpenMP threads
     (results do not depend on it); out: a folder to write summary.csv,
@@ -217,7 +238,8 @@ def run(campaign, *, trials=None, seed=None, threads=2, out=None, schemes=None, 
     succeeded (default: nothing is written); schemes: a list of scheme names
     run instead of the campaign's (built-in: static, semi_dynamic_f1,
     semi_dynamic_f2, maneuverable, non_robust, geometric; and registered
-    Python planners), all on the same draws; report: then also draw
+    Python planners), all on the same draws; tracker: every point's tracker
+    (as `bisac run --tracker`; refused when the campaign sweeps tracker); report: then also draw
     OUT/report/ (bisac.report(out)). meta["python_planners"] says which
     schemes are Python functions and where they come from. The GIL is
     released while it runs; Ctrl-C stops it (KeyboardInterrupt) within about
@@ -231,7 +253,7 @@ def run(campaign, *, trials=None, seed=None, threads=2, out=None, schemes=None, 
     if schemes is not None:
         schemes = [str(name) for name in schemes]
     csv_text, meta, psi = _call(_bisac.run, _os.fspath(campaign), trials, seed, threads,
-                                "" if out is None else _os.fspath(out), schemes)
+                                "" if out is None else _os.fspath(out), schemes, tracker)
     if report:
         from . import report as _report
         _report.report(out)
@@ -271,3 +293,29 @@ def schemes():
     semi_dynamic_f1, semi_dynamic_f2, maneuverable, non_robust, geometric),
     then the registered planners, in registration order."""
     return {name: description for name, description, _source in _bisac.schemes()}
+
+
+def tracker_names():
+    """The registered trackers' names: "ekf", "iekf", "ukf", then any a
+    linked-in C++ file registered (core/tracker_registry.h)."""
+    return list(_bisac.tracker_names())
+
+
+def tracker_update(name, mean, cov, y_m, q1, q2, *, scenario=None):
+    """One measurement update of tracker `name` (ekf, iekf, ukf, ...) with the
+    episode's own code (R at the predicted state). mean (4,), cov (4, 4): the
+    predicted belief x[n|n-1] = (x, y, vx, vy) [m, m/s] and M[n|n-1]; y_m: the
+    range measurement c tau per leg (2,) [m]; q1, q2: the UAV positions (x, y)
+    [m]; scenario: dict of scenario fields or a scenario TOML file (default:
+    the paper scenario). Returns a dict: mean (4,), cov (4, 4) (the posterior),
+    innovation_m (2,) [m], innovation_cov_m2 (2, 2) [m^2], iterations (int),
+    covariance_repaired (bool)."""
+    path, overrides = _scenario(scenario)
+    arrays = []
+    for what, value, shape in [("mean", mean, (4,)), ("cov", cov, (4, 4)), ("y_m", y_m, (2,)),
+                               ("q1", q1, (2,)), ("q2", q2, (2,))]:
+        a = _np.asarray(value, dtype=_np.float64)
+        if a.shape != shape:
+            raise ValueError(f"{what}: must have shape {shape}, not {a.shape}")
+        arrays.append(a)
+    return _bisac.tracker_update(str(name), *arrays, path, overrides)
