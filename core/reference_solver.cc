@@ -1,6 +1,7 @@
 #include "core/reference_solver.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -121,6 +122,162 @@ struct Scored {
   UavPair q;
 };
 
+// ReferenceSolver::Solve, read top-down:
+//   IsUsableInput       its own input check (no code shared with the SCA side)
+//   CoarseSamples       a polar grid over each movable UAV's disc, plus points
+//                       on the SNR and separation circles
+//   CoarsePass          the product of the samples; projected onto the
+//                       constraints only when no sample is feasible as it is
+//   DistinctCandidates  the best few coarse points, distinct by 1.5 spacings
+//   Refine              a shrinking local grid from one candidate
+
+bool IsUsableInput(const SlotProblem& problem) {
+  return problem.u_hat.allFinite() && problem.previous.q1.allFinite() &&
+         problem.previous.q2.allFinite() && std::isfinite(problem.eps) &&
+         problem.eps >= 0.0 && std::isfinite(problem.max_step_m) &&
+         problem.max_step_m >= 0.0 && std::isfinite(problem.min_separation_m) &&
+         problem.min_separation_m >= 0.0 &&
+         (!problem.snr_threshold_db || std::isfinite(*problem.snr_threshold_db));
+}
+
+using Samples = std::array<std::vector<Vec2>, 2>;
+
+// Coarse samples of each UAV's admissible positions: the previous position,
+// rings i = 1..N of 8 i points over the mobility disc (odd rings turned by
+// half a step), and points on the SNR circle (UAV-1) and on the separation
+// circle around a held partner that lie inside the disc.
+Samples CoarseSamples(const ReferenceSlot& slot, const SlotProblem& problem,
+                      const ReferenceOptions& options) {
+  const double step = problem.max_step_m;
+  const int rings = options.coarse_rings;
+  Samples samples;
+  for (int m = 0; m < 2; ++m) {
+    const Vec2 pm = slot.prev(m);
+    samples[m].push_back(pm);
+    if (!slot.free(m)) continue;
+    for (int i = 1; i <= rings; ++i) {
+      const int n = 8 * i;
+      const double radius = step * i / rings;
+      for (int k = 0; k < n; ++k) {
+        const double a = 2.0 * M_PI * (k + 0.5 * (i % 2)) / n;
+        samples[m].push_back(pm + radius * Vec2(std::cos(a), std::sin(a)));
+      }
+    }
+    auto circle = [&](const Vec2& c, double radius) {
+      for (int k = 0; k < options.boundary_points; ++k) {
+        const double a = 2.0 * M_PI * k / options.boundary_points;
+        const Vec2 q = c + radius * Vec2(std::cos(a), std::sin(a));
+        if ((q - pm).norm() <= step) samples[m].push_back(q);
+      }
+    };
+    if (m == 0 && slot.snr_disc()) circle(problem.u_hat, slot.r_max() * (1.0 - 1e-13));
+    if (!slot.free(1 - m) && problem.min_separation_m > 0.0) {
+      circle(slot.prev(1 - m), problem.min_separation_m * (1.0 + 1e-13));
+    }
+  }
+  return samples;
+}
+
+// A feasible coarse pair in compact form: its objective and sample indices.
+struct Coarse {
+  double crb;
+  int i, j;
+};
+
+UavPair PairAt(const ReferenceSlot& slot, const Samples& samples, int i, int j, bool project) {
+  UavPair q{samples[0][i], samples[1][j]};
+  if (project) slot.Project(&q);
+  return q;
+}
+
+// Every feasible pair of samples with a finite objective. Sets *projected
+// when the pairs had to be projected (no sample pair feasible as it is).
+std::vector<Coarse> CoarsePass(const ReferenceSlot& slot, const Samples& samples,
+                               bool* projected) {
+  std::vector<Coarse> coarse;
+  coarse.reserve(samples[0].size() * samples[1].size());
+  for (int pass = 0; pass < 2 && coarse.empty(); ++pass) {
+    *projected = pass == 1;  // only when no sample is feasible as it is
+    for (int i = 0; i < static_cast<int>(samples[0].size()); ++i) {
+      for (int j = 0; j < static_cast<int>(samples[1].size()); ++j) {
+        const UavPair q = PairAt(slot, samples, i, j, *projected);
+        if (!slot.Feasible(q)) continue;
+        const double crb = slot.Crb(q);
+        if (std::isfinite(crb)) coarse.push_back({crb, i, j});
+      }
+    }
+  }
+  return coarse;
+}
+
+// The best few hundred coarse pairs sorted, then the best num_candidates of
+// them that are distinct (summed distance to every kept one > 1.5 spacing).
+std::vector<Scored> DistinctCandidates(const ReferenceSlot& slot, const Samples& samples,
+                                       std::vector<Coarse> coarse, bool projected,
+                                       double spacing, int num_candidates) {
+  const size_t keep = std::min<size_t>(coarse.size(), 64 * num_candidates);
+  std::partial_sort(coarse.begin(), coarse.begin() + keep, coarse.end(),
+                    [](const Coarse& x, const Coarse& y) { return x.crb < y.crb; });
+  std::vector<Scored> candidates;
+  for (size_t k = 0; k < keep; ++k) {
+    if (static_cast<int>(candidates.size()) >= num_candidates) break;
+    const Scored s{coarse[k].crb, PairAt(slot, samples, coarse[k].i, coarse[k].j, projected)};
+    bool distinct = true;
+    for (const Scored& c : candidates) {
+      if ((s.q.q1 - c.q.q1).norm() + (s.q.q2 - c.q.q2).norm() <= 1.5 * spacing) {
+        distinct = false;
+      }
+    }
+    if (distinct) candidates.push_back(s);
+  }
+  return candidates;
+}
+
+// One local-grid pass around c: 5 points per free coordinate at spacing h/2
+// (the center left out), infeasible points projected first. The best point
+// of the grid (c itself when none is better).
+Scored BestOfLocalGrid(const ReferenceSlot& slot, const Scored& c, double h) {
+  Scored level_best = c;
+  const int n1 = slot.free(0) ? 25 : 1;
+  const int n2 = slot.free(1) ? 25 : 1;
+  for (int i = 0; i < n1; ++i) {
+    for (int j = 0; j < n2; ++j) {
+      if ((n1 == 1 || i == 12) && (n2 == 1 || j == 12)) continue;  // the center
+      UavPair q = c.q;
+      if (slot.free(0)) q.q1 += 0.5 * h * Vec2(i % 5 - 2, i / 5 - 2);
+      if (slot.free(1)) q.q2 += 0.5 * h * Vec2(j % 5 - 2, j / 5 - 2);
+      if (!slot.Feasible(q)) {
+        slot.Project(&q);
+        if (!slot.Feasible(q)) continue;
+      }
+      const double crb = slot.Crb(q);
+      if (crb < level_best.crb) level_best = {crb, q};
+    }
+  }
+  return level_best;
+}
+
+// Shrinking local grids from c: move to a better grid point, else halve the
+// step, until the step is below final_step_m or max_refine_levels passes.
+Scored Refine(const ReferenceSlot& slot, Scored c, double spacing,
+              const ReferenceOptions& options) {
+  double h = spacing;
+  for (int level = 0; level < options.max_refine_levels && h > options.final_step_m; ++level) {
+    const Scored level_best = BestOfLocalGrid(slot, c, h);
+    if (level_best.crb < c.crb) {
+      c = level_best;
+    } else {
+      h *= 0.5;
+    }
+  }
+  return c;
+}
+
+double MicrosecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
+      .count();
+}
+
 }  // namespace
 
 bool ReferenceOptions::IsValid(std::string* why) const {
@@ -163,133 +320,31 @@ ReferenceResult ReferenceSolver::Solve(const SlotProblem& problem) const {
   const auto t0 = std::chrono::steady_clock::now();
   ReferenceResult result;
   result.q = problem.previous;
-  // Its own input check (no code shared with the SCA side).
-  const bool finite = problem.u_hat.allFinite() && problem.previous.q1.allFinite() &&
-                      problem.previous.q2.allFinite() && std::isfinite(problem.eps) &&
-                      problem.eps >= 0.0 && std::isfinite(problem.max_step_m) &&
-                      problem.max_step_m >= 0.0 && std::isfinite(problem.min_separation_m) &&
-                      problem.min_separation_m >= 0.0 &&
-                      (!problem.snr_threshold_db || std::isfinite(*problem.snr_threshold_db));
-  if (!finite || !options_.IsValid(nullptr)) return result;
+  if (!IsUsableInput(problem) || !options_.IsValid(nullptr)) return result;
   const ReferenceSlot slot(problem, crb_, channel_, los_angle_, options_.rel_tolerance);
-  const double step = problem.max_step_m;
-  const int rings = options_.coarse_rings;
 
-  // Coarse samples of each UAV's admissible positions.
-  std::vector<Vec2> samples[2];
-  for (int m = 0; m < 2; ++m) {
-    const Vec2 pm = slot.prev(m);
-    samples[m].push_back(pm);
-    if (!slot.free(m)) continue;
-    for (int i = 1; i <= rings; ++i) {
-      const int n = 8 * i;
-      const double radius = step * i / rings;
-      for (int k = 0; k < n; ++k) {
-        const double a = 2.0 * M_PI * (k + 0.5 * (i % 2)) / n;
-        samples[m].push_back(pm + radius * Vec2(std::cos(a), std::sin(a)));
-      }
-    }
-    auto circle = [&](const Vec2& c, double radius) {
-      for (int k = 0; k < options_.boundary_points; ++k) {
-        const double a = 2.0 * M_PI * k / options_.boundary_points;
-        const Vec2 q = c + radius * Vec2(std::cos(a), std::sin(a));
-        if ((q - pm).norm() <= step) samples[m].push_back(q);
-      }
-    };
-    if (m == 0 && slot.snr_disc()) circle(problem.u_hat, slot.r_max() * (1.0 - 1e-13));
-    if (!slot.free(1 - m) && problem.min_separation_m > 0.0) {
-      circle(slot.prev(1 - m), problem.min_separation_m * (1.0 + 1e-13));
-    }
-  }
-
-  // Coarse pass over the product of the samples (compact records; the best
-  // few hundred are then sorted).
-  struct Coarse {
-    double crb;
-    int i, j;
-  };
-  std::vector<Coarse> coarse;
-  coarse.reserve(samples[0].size() * samples[1].size());
-  auto pair_at = [&](int i, int j, bool project) {
-    UavPair q{samples[0][i], samples[1][j]};
-    if (project) slot.Project(&q);
-    return q;
-  };
+  const Samples samples = CoarseSamples(slot, problem, options_);
   bool projected = false;
-  for (int pass = 0; pass < 2 && coarse.empty(); ++pass) {
-    projected = pass == 1;  // only when no sample is feasible as it is
-    for (int i = 0; i < static_cast<int>(samples[0].size()); ++i) {
-      for (int j = 0; j < static_cast<int>(samples[1].size()); ++j) {
-        const UavPair q = pair_at(i, j, projected);
-        if (!slot.Feasible(q)) continue;
-        const double crb = slot.Crb(q);
-        if (std::isfinite(crb)) coarse.push_back({crb, i, j});
-      }
-    }
-  }
+  std::vector<Coarse> coarse = CoarsePass(slot, samples, &projected);
   if (coarse.empty()) {
     result.evaluations = slot.evaluations();
-    result.solve_time_us = std::chrono::duration<double, std::micro>(
-                               std::chrono::steady_clock::now() - t0).count();
+    result.solve_time_us = MicrosecondsSince(t0);
     return result;
   }
-  const size_t keep = std::min<size_t>(coarse.size(), 64 * options_.num_candidates);
-  std::partial_sort(coarse.begin(), coarse.begin() + keep, coarse.end(),
-                    [](const Coarse& x, const Coarse& y) { return x.crb < y.crb; });
-  std::vector<Scored> feasible;
-  for (size_t k = 0; k < keep; ++k) {
-    feasible.push_back({coarse[k].crb, pair_at(coarse[k].i, coarse[k].j, projected)});
-  }
-  const double spacing = step / rings;
-  std::vector<Scored> candidates;
-  for (const Scored& s : feasible) {
-    if (static_cast<int>(candidates.size()) >= options_.num_candidates) break;
-    bool distinct = true;
-    for (const Scored& c : candidates) {
-      if ((s.q.q1 - c.q.q1).norm() + (s.q.q2 - c.q.q2).norm() <= 1.5 * spacing) {
-        distinct = false;
-      }
-    }
-    if (distinct) candidates.push_back(s);
-  }
+  const double spacing = problem.max_step_m / options_.coarse_rings;
+  const std::vector<Scored> candidates = DistinctCandidates(
+      slot, samples, std::move(coarse), projected, spacing, options_.num_candidates);
 
-  // Shrinking local grids: 5 points per free coordinate, spacing h/2.
   Scored best = candidates.front();
-  for (Scored c : candidates) {
-    double h = spacing;
-    for (int level = 0; level < options_.max_refine_levels && h > options_.final_step_m;
-         ++level) {
-      Scored level_best = c;
-      const int n1 = slot.free(0) ? 25 : 1;
-      const int n2 = slot.free(1) ? 25 : 1;
-      for (int i = 0; i < n1; ++i) {
-        for (int j = 0; j < n2; ++j) {
-          if ((n1 == 1 || i == 12) && (n2 == 1 || j == 12)) continue;  // the center
-          UavPair q = c.q;
-          if (slot.free(0)) q.q1 += 0.5 * h * Vec2(i % 5 - 2, i / 5 - 2);
-          if (slot.free(1)) q.q2 += 0.5 * h * Vec2(j % 5 - 2, j / 5 - 2);
-          if (!slot.Feasible(q)) {
-            slot.Project(&q);
-            if (!slot.Feasible(q)) continue;
-          }
-          const double crb = slot.Crb(q);
-          if (crb < level_best.crb) level_best = {crb, q};
-        }
-      }
-      if (level_best.crb < c.crb) {
-        c = level_best;
-      } else {
-        h *= 0.5;
-      }
-    }
-    if (c.crb < best.crb) best = c;
+  for (const Scored& c : candidates) {
+    const Scored refined = Refine(slot, c, spacing, options_);
+    if (refined.crb < best.crb) best = refined;
   }
   result.found = true;
   result.q = best.q;
   result.crb_m2 = best.crb;
   result.evaluations = slot.evaluations();
-  result.solve_time_us = std::chrono::duration<double, std::micro>(
-                             std::chrono::steady_clock::now() - t0).count();
+  result.solve_time_us = MicrosecondsSince(t0);
   return result;
 }
 
