@@ -6,8 +6,10 @@
 # core/ montecarlo/ python/ bench/. C and C++ function definitions and Python
 # functions, methods and classes are listed (a Python class is one unit, so
 # its extent shows a class that has grown too big); C++ names carry their
-# class (`ScaRun::Step`), Python methods theirs (`Slot.solve`).
-# Needs Debian's universal-ctags (apt-get install universal-ctags).
+# class (`ScaRun::Step`), Python methods theirs (`Slot.feasible`).
+# PATHs are taken from the source root.
+# Needs Debian's universal-ctags (apt-get install universal-ctags; scripts/setup.sh
+# --tests installs it, since the docs test runs this script).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

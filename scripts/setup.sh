@@ -29,6 +29,7 @@ PACKAGES=(
 # it in an ipykernel kernel; nbformat reads it).
 TEST_PACKAGES=(
   python3-nbclient python3-ipykernel python3-nbformat
+  universal-ctags          # function extents: docs/README.md runs scripts/function_lengths.sh
 )
 if [ "${1:-}" = "--tests" ]; then
   PACKAGES+=("${TEST_PACKAGES[@]}")
