@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The letter's route for the slot problem, as a timing stand-in for CVX.
 
-bisac peer comparison (issue 5). Run with Debian's /usr/bin/python3 (it has
+bisac's peer comparison (bench/peer_comparison.cc). Run with Debian's /usr/bin/python3 (it has
 python3-cvxopt); bench/run_peers.sh finds the interpreter by testing
 `import cvxopt, matplotlib`.
 
@@ -174,6 +174,10 @@ class Model:
 
 
 class Slot:
+    """One slot problem in the scaled variables x = (q_free - p)/L: which UAVs
+    move, where x sits in the program's variables, and the test of the
+    ORIGINAL constraints."""
+
     def __init__(self, model, p):
         self.m = model
         self.u = np.array(p["u_hat"], dtype=float)
@@ -218,163 +222,206 @@ class Slot:
                 return False
         return True
 
-    def subproblem(self, q, x, g):
-        """The conic program at iterate q (scaled x): c, G, h, dims."""
-        nz = self.nv + (2 if self.lmi else 0)  # x, then alpha/s and mu
-        c = np.zeros(nz)
-        c[: self.nv] = g
-        g_rows, h_rows = [], []
-        # 'l': separation (eq. 35), normalized by d_min^2.
-        n_l = 0
-        if self.dmin > 0:
-            D = q[0] - q[1]
-            base = [self.prev[0] if self.free[0] else q[0], self.prev[1] if self.free[1] else q[1]]
-            row = np.zeros(nz)
-            k = 1.0 / (self.dmin * self.dmin)
-            if self.free[0]:
-                row[self.block[0]:self.block[0] + 2] = -2.0 * self.L * D * k
-            if self.free[1]:
-                row[self.block[1]:self.block[1] + 2] = 2.0 * self.L * D * k
-            rhs = -(self.dmin ** 2 + D @ D - 2.0 * D @ (base[0] - base[1])) * k
-            g_rows.append(row)
-            h_rows.append(rhs)
-            n_l += 1
-        if self.lmi:  # mu >= 0
-            row = np.zeros(nz)
-            row[self.nv + 1] = -1.0
-            g_rows.append(row)
-            h_rows.append(0.0)
-            n_l += 1
-        # 'q': [1; x_m] in Q^3 per movable UAV.
-        q_dims = []
-        for m in range(2):
-            if self.block[m] < 0:
-                continue
-            b = self.block[m]
-            rows = np.zeros((3, nz))
-            rows[1, b] = -1.0
-            rows[2, b + 1] = -1.0
-            g_rows.extend(rows)
-            h_rows.extend([1.0, 0.0, 0.0])
-            q_dims.append(3)
-        if self.lmi:
-            rows, hq = self.amplitude_cone(q, nz)
-            g_rows.extend(rows)
-            h_rows.extend(hq)
-            q_dims.append(4)
-        G = np.array(g_rows, dtype=float).reshape(-1, nz)
-        h = np.array(h_rows, dtype=float)
-        s_dims = []
-        if self.lmi:
-            Gs, hs = self.lmi_block(q, x, nz)
-            G = np.vstack([G, Gs])
-            h = np.concatenate([h, hs])
-            s_dims.append(2 * (self.m.nt + 1))
-        dims = {"l": n_l, "q": q_dims, "s": s_dims}
-        return c, G, h, dims
-
     def lmi_scale(self, ak):
         return max(ak, self.eps, math.sqrt(self.t))
 
-    def amplitude_cone(self, q, nz):
-        """|q1 - u|^2 <= r_k^2 + (A^k - alpha)/|A'| as a 4-cone (scaled by L^2):
-        ||(2 v, w - 1)|| <= w + 1, v = (q1 - u)/L, w = (r_k^2 + (A^k - alpha)/|A'|)/L^2."""
-        ak, _, _ = self.m.amplitude(self.u, q[0])
-        dads = self.m.last_da_ds
-        if not dads < 0.0:
-            raise ValueError("amplitude not decreasing in d^2 at the iterate")
-        sc = self.lmi_scale(ak)
-        b = self.block[0]
-        L2 = self.L * self.L
-        rk2 = float((q[0] - self.u) @ (q[0] - self.u))
-        w0 = (rk2 + ak / abs(dads)) / L2
-        kal = sc / (abs(dads) * L2)          # w = w0 - kal * (alpha / sc)
-        c = (self.prev[0] - self.u) / self.L  # v = x1 + c
-        rows = np.zeros((4, nz))
-        rows[0, self.nv] = kal                # s0 = w + 1
-        rows[1, b] = -2.0                     # s1,2 = 2 (x1 + c)
-        rows[2, b + 1] = -2.0
-        rows[3, self.nv] = kal                # s3 = w - 1
-        return list(rows), [w0 + 1.0, 2.0 * c[0], 2.0 * c[1], w0 - 1.0]
 
-    def lmi_block(self, q, x, nz):
-        """The S-procedure LMI in (alpha~ = alpha/s, mu), real 2(Nt+1) form."""
-        nt = self.m.nt
-        ak, _, f = self.m.amplitude(self.u, q[0])
-        t, eps = self.t, self.eps
-        sc = self.lmi_scale(ak)
-        F = np.outer(f, f.conj())
+# The conic program at iterate q (the letter's Problem 2, eq. 36), built in
+# its cones' order: 'l' (separation_row, then mu >= 0), 'q' (mobility_cones,
+# then amplitude_cone), 's' (lmi_block). Variables z = (x, alpha/s, mu), nz
+# of them.
 
-        def herm(top_left, col, corner):
-            M = np.zeros((nt + 1, nt + 1), dtype=complex)
-            M[:nt, :nt] = top_left
-            M[:nt, nt] = col
-            M[nt, :nt] = col.conj()
-            M[nt, nt] = corner
-            return M
+def separation_row(slot, q, nz):
+    """Eq. 35, linearized at q, normalized by d_min^2: one 'l' row and rhs."""
+    D = q[0] - q[1]
+    base = [slot.prev[0] if slot.free[0] else q[0], slot.prev[1] if slot.free[1] else q[1]]
+    row = np.zeros(nz)
+    k = 1.0 / (slot.dmin * slot.dmin)
+    if slot.free[0]:
+        row[slot.block[0]:slot.block[0] + 2] = -2.0 * slot.L * D * k
+    if slot.free[1]:
+        row[slot.block[1]:slot.block[1] + 2] = 2.0 * slot.L * D * k
+    rhs = -(slot.dmin ** 2 + D @ D - 2.0 * D @ (base[0] - base[1])) * k
+    return row, rhs
 
-        def real(M):
-            A, B = M.real, M.imag
-            return np.block([[A, -B], [B, A]])
 
-        zero = np.zeros((nt, nt))
-        # Corner (2 a^k alpha - a_k^2 - t - mu eps^2) / sc^2, alpha = sc alpha~.
-        M0 = herm(F, np.zeros(nt), -(ak * ak + t) / (sc * sc))
-        mats = [np.zeros((nt + 1, nt + 1), dtype=complex) for _ in range(nz)]
-        mats[self.nv] = herm(zero, f, 2.0 * ak / sc)
-        mats[self.nv + 1] = herm(np.eye(nt), np.zeros(nt), -eps * eps / (sc * sc))
-        # s = h - G z: h = vec(M0), column i of G = -vec(M_i) (column-major).
-        hs = real(M0).reshape(-1, order="F")
-        Gs = np.column_stack([-real(Mi).reshape(-1, order="F") for Mi in mats])
-        return Gs, hs
+def mobility_cones(slot, nz):
+    """Eq. 23c: [1; x_m] in Q^3 per movable UAV. Rows, rhs, cone sizes."""
+    g_rows, h_rows, q_dims = [], [], []
+    for m in range(2):
+        if slot.block[m] < 0:
+            continue
+        b = slot.block[m]
+        rows = np.zeros((3, nz))
+        rows[1, b] = -1.0
+        rows[2, b + 1] = -1.0
+        g_rows.extend(rows)
+        h_rows.extend([1.0, 0.0, 0.0])
+        q_dims.append(3)
+    return g_rows, h_rows, q_dims
 
-    def solve(self):
-        m = self.m
-        t0 = time.perf_counter()
-        x = np.zeros(self.nv)
-        q = self.pair(x)
-        crb, j1, j2 = m.crb(self.u, q[0], q[1], grad=True)
-        best = (crb, q) if (math.isfinite(crb) and self.feasible(q)) else None
-        iters, sub_us, status = 0, [], "ok"
-        for _ in range(m.kmax):
-            if not math.isfinite(crb):
-                status = "singular CRB at iterate"
-                break
-            g = np.zeros(self.nv)
-            for mm, jm in ((0, j1), (1, j2)):
-                if self.block[mm] >= 0:
-                    g[self.block[mm]:self.block[mm] + 2] = jm * self.L / crb
-            c, G, h, dims = self.subproblem(q, x, g)
-            ts = time.perf_counter()
-            sol = solvers.conelp(matrix(c), matrix(G), matrix(h), dims)
-            sub_us.append((time.perf_counter() - ts) * 1e6)
-            if sol["status"] != "optimal":
-                status = "conelp: " + sol["status"]
-                break
-            z = np.array(sol["x"]).ravel()
-            x_new = z[: self.nv]
-            q_new = self.pair(x_new)
-            crb_new, j1, j2 = m.crb(self.u, q_new[0], q_new[1], grad=True)
-            iters += 1
-            if math.isfinite(crb_new) and self.feasible(q_new) and (best is None or crb_new < best[0]):
-                best = (crb_new, q_new)
-            done = abs(crb_new - crb) <= m.eta * abs(crb)
-            x, q, crb = x_new, q_new, crb_new
-            if done:
-                break
-        result = best[1] if best is not None else q
-        wall_us = (time.perf_counter() - t0) * 1e6
-        return {
-            "q1": [float(result[0][0]), float(result[0][1])],
-            "q2": [float(result[1][0]), float(result[1][1])],
-            "time_us": wall_us,
-            "iterations": iters,
-            "subproblems": len(sub_us),
-            "conelp_us_median": float(np.median(sub_us)) if sub_us else 0.0,
-            "conelp_us_total": float(np.sum(sub_us)) if sub_us else 0.0,
-            "status": status,
-            "returned_feasible": best is not None,
-        }
+
+def amplitude_cone(slot, q, nz):
+    """|q1 - u|^2 <= r_k^2 + (A^k - alpha)/|A'| as a 4-cone (scaled by L^2):
+    ||(2 v, w - 1)|| <= w + 1, v = (q1 - u)/L, w = (r_k^2 + (A^k - alpha)/|A'|)/L^2."""
+    ak, _, _ = slot.m.amplitude(slot.u, q[0])
+    dads = slot.m.last_da_ds
+    if not dads < 0.0:
+        raise ValueError("amplitude not decreasing in d^2 at the iterate")
+    sc = slot.lmi_scale(ak)
+    b = slot.block[0]
+    L2 = slot.L * slot.L
+    rk2 = float((q[0] - slot.u) @ (q[0] - slot.u))
+    w0 = (rk2 + ak / abs(dads)) / L2
+    kal = sc / (abs(dads) * L2)          # w = w0 - kal * (alpha / sc)
+    c = (slot.prev[0] - slot.u) / slot.L  # v = x1 + c
+    rows = np.zeros((4, nz))
+    rows[0, slot.nv] = kal                # s0 = w + 1
+    rows[1, b] = -2.0                     # s1,2 = 2 (x1 + c)
+    rows[2, b + 1] = -2.0
+    rows[3, slot.nv] = kal                # s3 = w - 1
+    return list(rows), [w0 + 1.0, 2.0 * c[0], 2.0 * c[1], w0 - 1.0]
+
+
+def lmi_block(slot, q, nz):
+    """The S-procedure LMI in (alpha~ = alpha/s, mu), real 2(Nt+1) form."""
+    nt = slot.m.nt
+    ak, _, f = slot.m.amplitude(slot.u, q[0])
+    t, eps = slot.t, slot.eps
+    sc = slot.lmi_scale(ak)
+    F = np.outer(f, f.conj())
+
+    def herm(top_left, col, corner):
+        M = np.zeros((nt + 1, nt + 1), dtype=complex)
+        M[:nt, :nt] = top_left
+        M[:nt, nt] = col
+        M[nt, :nt] = col.conj()
+        M[nt, nt] = corner
+        return M
+
+    def real(M):
+        A, B = M.real, M.imag
+        return np.block([[A, -B], [B, A]])
+
+    zero = np.zeros((nt, nt))
+    # Corner (2 a^k alpha - a_k^2 - t - mu eps^2) / sc^2, alpha = sc alpha~.
+    M0 = herm(F, np.zeros(nt), -(ak * ak + t) / (sc * sc))
+    mats = [np.zeros((nt + 1, nt + 1), dtype=complex) for _ in range(nz)]
+    mats[slot.nv] = herm(zero, f, 2.0 * ak / sc)
+    mats[slot.nv + 1] = herm(np.eye(nt), np.zeros(nt), -eps * eps / (sc * sc))
+    # s = h - G z: h = vec(M0), column i of G = -vec(M_i) (column-major).
+    hs = real(M0).reshape(-1, order="F")
+    Gs = np.column_stack([-real(Mi).reshape(-1, order="F") for Mi in mats])
+    return Gs, hs
+
+
+def subproblem(slot, q, g):
+    """The conic program at iterate q with objective g^T x: c, G, h, dims."""
+    nz = slot.nv + (2 if slot.lmi else 0)  # x, then alpha/s and mu
+    c = np.zeros(nz)
+    c[: slot.nv] = g
+    g_rows, h_rows = [], []
+    n_l = 0
+    if slot.dmin > 0:
+        row, rhs = separation_row(slot, q, nz)
+        g_rows.append(row)
+        h_rows.append(rhs)
+        n_l += 1
+    if slot.lmi:  # mu >= 0
+        row = np.zeros(nz)
+        row[slot.nv + 1] = -1.0
+        g_rows.append(row)
+        h_rows.append(0.0)
+        n_l += 1
+    rows, hq, q_dims = mobility_cones(slot, nz)
+    g_rows.extend(rows)
+    h_rows.extend(hq)
+    if slot.lmi:
+        rows, hq = amplitude_cone(slot, q, nz)
+        g_rows.extend(rows)
+        h_rows.extend(hq)
+        q_dims.append(4)
+    G = np.array(g_rows, dtype=float).reshape(-1, nz)
+    h = np.array(h_rows, dtype=float)
+    s_dims = []
+    if slot.lmi:
+        Gs, hs = lmi_block(slot, q, nz)
+        G = np.vstack([G, Gs])
+        h = np.concatenate([h, hs])
+        s_dims.append(2 * (slot.m.nt + 1))
+    dims = {"l": n_l, "q": q_dims, "s": s_dims}
+    return c, G, h, dims
+
+
+# The SCA loop (Algorithm 1's inner loop): solve_slot, one conelp per
+# iteration (sca_step), the result as one JSON-ready record (result_record).
+
+def scaled_gradient(slot, j1, j2, crb):
+    """g = grad CRB(q^k) L / CRB(q^k) over the free coordinates (eq. 28)."""
+    g = np.zeros(slot.nv)
+    for mm, jm in ((0, j1), (1, j2)):
+        if slot.block[mm] >= 0:
+            g[slot.block[mm]:slot.block[mm] + 2] = jm * slot.L / crb
+    return g
+
+
+def sca_step(slot, q, g, sub_us):
+    """One conic program at q; its time [us] appended to sub_us. The new
+    scaled x, or the failure status when conelp is not 'optimal'."""
+    c, G, h, dims = subproblem(slot, q, g)
+    ts = time.perf_counter()
+    sol = solvers.conelp(matrix(c), matrix(G), matrix(h), dims)
+    sub_us.append((time.perf_counter() - ts) * 1e6)
+    if sol["status"] != "optimal":
+        return None, "conelp: " + sol["status"]
+    z = np.array(sol["x"]).ravel()
+    return z[: slot.nv], None
+
+
+def result_record(result, wall_us, iters, sub_us, status, returned_feasible):
+    return {
+        "q1": [float(result[0][0]), float(result[0][1])],
+        "q2": [float(result[1][0]), float(result[1][1])],
+        "time_us": wall_us,
+        "iterations": iters,
+        "subproblems": len(sub_us),
+        "conelp_us_median": float(np.median(sub_us)) if sub_us else 0.0,
+        "conelp_us_total": float(np.sum(sub_us)) if sub_us else 0.0,
+        "status": status,
+        "returned_feasible": returned_feasible,
+    }
+
+
+def solve_slot(slot):
+    """SCA from the previous positions until |CRB^{k+1} - CRB^k| <= eta CRB^k
+    or k_max; the feasible iterate with the lowest CRB (else the last)."""
+    m = slot.m
+    t0 = time.perf_counter()
+    x = np.zeros(slot.nv)
+    q = slot.pair(x)
+    crb, j1, j2 = m.crb(slot.u, q[0], q[1], grad=True)
+    best = (crb, q) if (math.isfinite(crb) and slot.feasible(q)) else None
+    iters, sub_us, status = 0, [], "ok"
+    for _ in range(m.kmax):
+        if not math.isfinite(crb):
+            status = "singular CRB at iterate"
+            break
+        x_new, failure = sca_step(slot, q, scaled_gradient(slot, j1, j2, crb), sub_us)
+        if failure is not None:
+            status = failure
+            break
+        q_new = slot.pair(x_new)
+        crb_new, j1, j2 = m.crb(slot.u, q_new[0], q_new[1], grad=True)
+        iters += 1
+        if math.isfinite(crb_new) and slot.feasible(q_new) and (best is None or crb_new < best[0]):
+            best = (crb_new, q_new)
+        done = abs(crb_new - crb) <= m.eta * abs(crb)
+        x, q, crb = x_new, q_new, crb_new
+        if done:
+            break
+    result = best[1] if best is not None else q
+    wall_us = (time.perf_counter() - t0) * 1e6
+    return result_record(result, wall_us, iters, sub_us, status, best is not None)
 
 
 def main(argv):
@@ -408,7 +455,7 @@ def main(argv):
         return 1
 
     def run(i):
-        out = Slot(model, problems[i]).solve()
+        out = solve_slot(Slot(model, problems[i]))
         out["index"] = i
         return out
 

@@ -1,4 +1,4 @@
-// Side-by-side peer comparison of slot-problem solvers (issue 5), in ONE run
+// Side-by-side peer comparison of slot-problem solvers, in ONE run
 // on the SAME slot problems:
 //
 //   sca_proximal  bisac's SCA, proximal surrogate (the default ScaOptions)
@@ -18,6 +18,20 @@
 // SlotEvaluator: CRB at u_hat and violations of the ORIGINAL constraints.
 //
 // Writes --csv (one row per solver x problem) and --md (the tables).
+//
+// Main, read top-down:
+//   DrawProblems, WriteProblems   the problem set, and the file all solvers read
+//   ReconstructionError           the episode's optimizer re-solves them
+//   Solvers                       every solver built once (the Python peer started)
+//   SolveAll                      interleaved solves (SolveWith -> SolveSca,
+//                                 SolveSlsqp, SolveReference, SolveCvxopt;
+//                                 RecordRepeat keeps point and times)
+//   Score                         CRB, ratio to the reference, violations
+//   WriteCsv                      --csv
+//   WriteMarkdown                 --md: header, group tables, class times,
+//                                 speed ratios, aim checks, problems above the
+//                                 reference or without a feasible point,
+//                                 settings, footer
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -230,29 +244,38 @@ bool ParseArgs(int argc, char** argv, Args* a) {
   return a->repeats >= 1;
 }
 
-int Main(int argc, char** argv) {
-  Args args;
-  if (!ParseArgs(argc, argv, &args)) return 2;
-  if (args.commit.empty()) args.commit = Shell("git rev-parse --short HEAD 2>/dev/null");
-  const std::string load_start = LoadAvg();
-  const auto wall0 = Clock::now();
+// ---------------------------------------------------------------------------
+// The run, step by step (Main below calls them in this order).
 
-  const Scenario scenario;  // the default "paper" scenario
-  const DrawSpec spec = DrawSpec::PeerDefault();
+using Outcomes = std::vector<std::array<Outcome, kNumSolvers>>;
+
+// Step 1: the problem set, drawn from the seeded episodes and cut to --limit.
+std::vector<DrawnProblem> DrawProblems(const Scenario& scenario, const DrawSpec& spec,
+                                       int limit) {
   std::vector<DrawnProblem> problems = DrawSlotProblems(scenario, spec);
-  if (args.limit >= 0 && static_cast<std::size_t>(args.limit) < problems.size()) {
-    problems.resize(static_cast<std::size_t>(args.limit));
+  if (limit >= 0 && static_cast<std::size_t>(limit) < problems.size()) {
+    problems.resize(static_cast<std::size_t>(limit));
   }
-  {
-    std::ofstream f(args.problems);
-    f << ToJson(scenario, problems).dump(1) << "\n";
-    if (!f) { std::cerr << "cannot write " << args.problems << "\n"; return 1; }
-  }
-  std::cerr << "peer_comparison: " << problems.size() << " slot problems -> "
-            << args.problems << "\n";
+  return problems;
+}
 
-  // The episode's own optimizer must reproduce the episode's positions from
-  // the reconstructed problems (checks the reconstruction).
+// Step 2: the problems as JSON, the file every solver (the Python peer too) reads.
+bool WriteProblems(const std::string& path, const Scenario& scenario,
+                   const std::vector<DrawnProblem>& problems) {
+  std::ofstream f(path);
+  f << ToJson(scenario, problems).dump(1) << "\n";
+  if (!f) {
+    std::cerr << "cannot write " << path << "\n";
+    return false;
+  }
+  std::cerr << "peer_comparison: " << problems.size() << " slot problems -> " << path << "\n";
+  return true;
+}
+
+// Step 3: the episode's own optimizer must reproduce the episode's positions
+// from the reconstructed problems (checks the reconstruction). Largest
+// position error [m].
+double ReconstructionError(const Scenario& scenario, const std::vector<DrawnProblem>& problems) {
   const ScaOptimizer episode_opt(scenario, ScaOptions::FromScenario(scenario));
   double reconstruction_err = 0.0;
   for (const DrawnProblem& d : problems) {
@@ -261,165 +284,248 @@ int Main(int argc, char** argv) {
     reconstruction_err = std::max(
         {reconstruction_err, (q.q1 - d.episode_q.q1).norm(), (q.q2 - d.episode_q.q2).norm()});
   }
+  return reconstruction_err;
+}
 
-  ScaOptions prox_opt = ScaOptions::FromScenario(scenario);
-  prox_opt.surrogate = ScaSurrogate::kProximal;
-  ScaOptions letter_opt = ScaOptions::FromScenario(scenario);
-  letter_opt.surrogate = ScaSurrogate::kLetter;
-  const ScaOptimizer sca_prox(scenario, prox_opt);
-  const ScaOptimizer sca_letter(scenario, letter_opt);
-  const SlsqpPeer slsqp(scenario);
-  const ReferenceSolver reference(scenario);
-  PythonPeer python(args.python, args.script, args.problems);
+ScaOptions WithSurrogate(const Scenario& scenario, ScaSurrogate surrogate) {
+  ScaOptions options = ScaOptions::FromScenario(scenario);
+  options.surrogate = surrogate;
+  return options;
+}
 
+// Step 4: every solver, built once (the Python peer started last, once the
+// problem file is written).
+struct Solvers {
+  Solvers(const Scenario& scenario, const Args& args)
+      : prox_opt(WithSurrogate(scenario, ScaSurrogate::kProximal)),
+        sca_prox(scenario, prox_opt),
+        sca_letter(scenario, WithSurrogate(scenario, ScaSurrogate::kLetter)),
+        slsqp(scenario),
+        reference(scenario),
+        python(args.python, args.script, args.problems) {}
+
+  ScaOptions prox_opt;
+  ScaOptimizer sca_prox;
+  ScaOptimizer sca_letter;
+  SlsqpPeer slsqp;
+  ReferenceSolver reference;
+  PythonPeer python;
+};
+
+// One solve: the point returned and its time [us].
+struct Timed {
+  UavPair q;
+  double us = 0.0;
+};
+
+double MicrosecondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
+
+Timed SolveSca(const ScaOptimizer& opt, const SlotProblem& p, Outcome* o) {
+  ScaSummary sum;
+  const auto t0 = Clock::now();
+  Timed t{opt.Solve(p, &sum), 0.0};
+  t.us = MicrosecondsSince(t0);
+  o->iterations = sum.iterations;
+  o->subproblems = sum.subproblem_solves;
+  o->reported_failure = sum.termination == ScaTermination::kInfeasible ||
+                        sum.termination == ScaTermination::kInvalidInput;
+  o->status = std::string(ToString(sum.termination));
+  if (sum.starts > 1) o->status += " starts=" + std::to_string(sum.starts);
+  return t;
+}
+
+Timed SolveSlsqp(const SlsqpPeer& slsqp, const SlotProblem& p, Outcome* o) {
+  const auto t0 = Clock::now();
+  const SlsqpResult r = slsqp.Solve(p);
+  const double us = MicrosecondsSince(t0);
+  o->iterations = r.evaluations;
+  o->reported_failure = r.failed;
+  o->status = r.result;
+  return {r.q, us};
+}
+
+Timed SolveReference(const ReferenceSolver& reference, const SlotProblem& p, Outcome* o) {
+  const ReferenceResult r = reference.Solve(p);
+  o->iterations = static_cast<int>(std::min<long long>(r.evaluations, 2000000000LL));
+  o->reported_failure = !r.found;
+  o->status = r.found ? "found" : "no feasible point";
+  return {r.q, r.solve_time_us};
+}
+
+// The Python peer times itself (its whole SCA loop, IPC excluded).
+Timed SolveCvxopt(PythonPeer& python, std::size_t i, Outcome* o) {
+  const json r = python.Solve(i);
+  Timed t;
+  t.us = r.at("time_us").get<double>();
+  t.q.q1 = Vec2(r.at("q1")[0].get<double>(), r.at("q1")[1].get<double>());
+  t.q.q2 = Vec2(r.at("q2")[0].get<double>(), r.at("q2")[1].get<double>());
+  o->iterations = r.at("iterations").get<int>();
+  o->subproblems = r.at("subproblems").get<int>();
+  o->inner_us = r.at("conelp_us_median").get<double>();
+  o->status = r.at("status").get<std::string>();
+  o->reported_failure = o->status != "ok";
+  return t;
+}
+
+Timed SolveWith(int s, Solvers& solvers, const SlotProblem& p, std::size_t i, Outcome* o) {
+  switch (s) {
+    case kScaProximal: return SolveSca(solvers.sca_prox, p, o);
+    case kScaLetter: return SolveSca(solvers.sca_letter, p, o);
+    case kSlsqp: return SolveSlsqp(solvers.slsqp, p, o);
+    case kReference: return SolveReference(solvers.reference, p, o);
+    default: return SolveCvxopt(solvers.python, i, o);
+  }
+}
+
+// Keeps the first repeat's point and every repeat's time; a later repeat
+// returning another point marks the solver inconsistent on this problem.
+void RecordRepeat(int rep, const Timed& t, Outcome* o) {
+  const UavPair& q = t.q;
+  if (rep == 0) {
+    o->q = q;
+  } else if (!(o->q.q1 == q.q1 && o->q.q2 == q.q2)) {
+    o->consistent = false;
+    o->repeat_dev_m =
+        std::max({o->repeat_dev_m, (q.q1 - o->q.q1).norm(), (q.q2 - o->q.q2).norm()});
+  }
+  o->times_us.push_back(t.us);
+}
+
+// Step 5: problem i by every solver in turn, the order rotated per problem
+// and repeat, --repeats times (so machine load affects all alike).
+Outcomes SolveAll(const std::vector<DrawnProblem>& problems, const Args& args,
+                  Solvers& solvers) {
   const std::size_t np = problems.size();
-  std::vector<std::array<Outcome, kNumSolvers>> out(np);
-  auto same = [](const UavPair& a, const UavPair& b) {
-    return a.q1 == b.q1 && a.q2 == b.q2;
-  };
-
+  Outcomes out(np);
   for (std::size_t i = 0; i < np; ++i) {
-    const SlotProblem& p = problems[i].problem;
     for (int rep = 0; rep < args.repeats; ++rep) {
       for (int k = 0; k < kNumSolvers; ++k) {
         const int s = static_cast<int>((k + i + static_cast<std::size_t>(rep)) % kNumSolvers);
         if (args.peers_once && rep > 0 && (s == kCvxopt || s == kReference)) continue;
-        Outcome& o = out[i][s];
-        UavPair q;
-        double us = 0.0;
-        if (s == kScaProximal || s == kScaLetter) {
-          const ScaOptimizer& opt = s == kScaProximal ? sca_prox : sca_letter;
-          ScaSummary sum;
-          const auto t0 = Clock::now();
-          q = opt.Solve(p, &sum);
-          us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-          o.iterations = sum.iterations;
-          o.subproblems = sum.subproblem_solves;
-          o.reported_failure = sum.termination == ScaTermination::kInfeasible ||
-                               sum.termination == ScaTermination::kInvalidInput;
-          o.status = std::string(ToString(sum.termination));
-          if (sum.starts > 1) o.status += " starts=" + std::to_string(sum.starts);
-        } else if (s == kSlsqp) {
-          const auto t0 = Clock::now();
-          const SlsqpResult r = slsqp.Solve(p);
-          us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-          q = r.q;
-          o.iterations = r.evaluations;
-          o.reported_failure = r.failed;
-          o.status = r.result;
-        } else if (s == kReference) {
-          const ReferenceResult r = reference.Solve(p);
-          us = r.solve_time_us;
-          q = r.q;
-          o.iterations = static_cast<int>(std::min<long long>(r.evaluations, 2000000000LL));
-          o.reported_failure = !r.found;
-          o.status = r.found ? "found" : "no feasible point";
-        } else {
-          const json r = python.Solve(i);
-          us = r.at("time_us").get<double>();
-          q.q1 = Vec2(r.at("q1")[0].get<double>(), r.at("q1")[1].get<double>());
-          q.q2 = Vec2(r.at("q2")[0].get<double>(), r.at("q2")[1].get<double>());
-          o.iterations = r.at("iterations").get<int>();
-          o.subproblems = r.at("subproblems").get<int>();
-          o.inner_us = r.at("conelp_us_median").get<double>();
-          o.status = r.at("status").get<std::string>();
-          o.reported_failure = o.status != "ok";
-        }
-        if (rep == 0) {
-          o.q = q;
-        } else if (!same(o.q, q)) {
-          o.consistent = false;
-          o.repeat_dev_m = std::max({o.repeat_dev_m, (q.q1 - o.q.q1).norm(),
-                                     (q.q2 - o.q.q2).norm()});
-        }
-        o.times_us.push_back(us);
+        RecordRepeat(rep, SolveWith(s, solvers, problems[i].problem, i, &out[i][s]),
+                     &out[i][s]);
       }
     }
     if ((i + 1) % 20 == 0 || i + 1 == np) {
       std::cerr << "  solved " << (i + 1) << "/" << np << "\n";
     }
   }
+  return out;
+}
 
-  // Scoring.
-  for (std::size_t i = 0; i < np; ++i) {
+// Step 6: every returned point scored by one SlotEvaluator: CRB, its ratio
+// to the reference's, violations of the ORIGINAL constraints.
+void Score(const Scenario& scenario, const std::vector<DrawnProblem>& problems, Outcomes* out) {
+  for (std::size_t i = 0; i < problems.size(); ++i) {
     const SlotEvaluator ev(scenario, problems[i].problem);
-    const Outcome& ref = out[i][kReference];
+    const Outcome& ref = (*out)[i][kReference];
     const bool ref_found = !ref.reported_failure;
     const double crb_ref = ref_found ? ev.Crb(ref.q) : std::nan("");
     for (int s = 0; s < kNumSolvers; ++s) {
-      Outcome& o = out[i][s];
+      Outcome& o = (*out)[i][s];
       o.crb_m2 = ev.Crb(o.q);
       o.ratio = ref_found ? o.crb_m2 / crb_ref : std::nan("");
       o.max_violation_m = ev.Violations(o.q).MaxViolation_m();
       o.feasible = ev.IsFeasible(o.q);
     }
   }
+}
 
-  // CSV.
-  {
-    std::ofstream f(args.csv);
-    f << "solver,problem,scheme,gamma,seed,trial,slot,move_uav2,time_us_median,"
-         "time_us_min,time_us_max,repeats,crb_m2,crb_ref_m2,crb_ratio,"
-         "max_violation_m,feasible,reference_found,iterations,subproblems,"
-         "inner_us_median,reported_failure,consistent,repeat_dev_m,status\n";
-    f.precision(10);
-    for (std::size_t i = 0; i < np; ++i) {
-      const DrawnProblem& d = problems[i];
-      const Outcome& ref = out[i][kReference];
-      for (int s = 0; s < kNumSolvers; ++s) {
-        const Outcome& o = out[i][s];
-        f << kSolverName[s] << ',' << i << ',' << d.scheme << ',' << d.gamma << ','
-          << d.seed << ',' << d.trial << ',' << d.slot << ','
-          << (d.problem.move_uav2 ? 1 : 0) << ',' << Median(o.times_us) << ','
-          << *std::min_element(o.times_us.begin(), o.times_us.end()) << ','
-          << *std::max_element(o.times_us.begin(), o.times_us.end()) << ','
-          << o.times_us.size() << ',' << o.crb_m2 << ','
-          << (ref.reported_failure ? std::nan("") : ref.crb_m2) << ',' << o.ratio << ','
-          << o.max_violation_m << ',' << (o.feasible ? 1 : 0) << ','
-          << (ref.reported_failure ? 0 : 1) << ',' << o.iterations << ','
-          << o.subproblems << ',' << o.inner_us << ',' << (o.reported_failure ? 1 : 0)
-          << ',' << (o.consistent ? 1 : 0) << ',' << o.repeat_dev_m << ",\"" << o.status
-          << "\"\n";
-      }
+double MinTime(const Outcome& o) {
+  return *std::min_element(o.times_us.begin(), o.times_us.end());
+}
+
+double MaxTime(const Outcome& o) {
+  return *std::max_element(o.times_us.begin(), o.times_us.end());
+}
+
+// Step 7: --csv, one row per solver x problem.
+void WriteCsv(const std::string& path, const std::vector<DrawnProblem>& problems,
+              const Outcomes& out) {
+  std::ofstream f(path);
+  f << "solver,problem,scheme,gamma,seed,trial,slot,move_uav2,time_us_median,"
+       "time_us_min,time_us_max,repeats,crb_m2,crb_ref_m2,crb_ratio,"
+       "max_violation_m,feasible,reference_found,iterations,subproblems,"
+       "inner_us_median,reported_failure,consistent,repeat_dev_m,status\n";
+  f.precision(10);
+  for (std::size_t i = 0; i < problems.size(); ++i) {
+    const DrawnProblem& d = problems[i];
+    const Outcome& ref = out[i][kReference];
+    for (int s = 0; s < kNumSolvers; ++s) {
+      const Outcome& o = out[i][s];
+      f << kSolverName[s] << ',' << i << ',' << d.scheme << ',' << d.gamma << ','
+        << d.seed << ',' << d.trial << ',' << d.slot << ','
+        << (d.problem.move_uav2 ? 1 : 0) << ',' << Median(o.times_us) << ','
+        << MinTime(o) << ',' << MaxTime(o) << ','
+        << o.times_us.size() << ',' << o.crb_m2 << ','
+        << (ref.reported_failure ? std::nan("") : ref.crb_m2) << ',' << o.ratio << ','
+        << o.max_violation_m << ',' << (o.feasible ? 1 : 0) << ','
+        << (ref.reported_failure ? 0 : 1) << ',' << o.iterations << ','
+        << o.subproblems << ',' << o.inner_us << ',' << (o.reported_failure ? 1 : 0)
+        << ',' << (o.consistent ? 1 : 0) << ',' << o.repeat_dev_m << ",\"" << o.status
+        << "\"\n";
     }
   }
+}
 
-  // Markdown.
-  struct Group {
-    std::string name;
-    std::vector<std::size_t> idx;
-  };
+// Step 8: the problems grouped for the tables.
+struct Group {
+  std::string name;
+  std::vector<std::size_t> idx;
+};
+
+struct Grouping {
+  // maneuverable, semi-dynamic, all (the tables' order).
   std::vector<Group> groups = {{"maneuverable (4 variables)", {}},
                                {"semi_dynamic f1/f2 (2 variables)", {}},
                                {"all", {}}};
   std::map<std::string, std::vector<std::size_t>> by_gamma_class;
-  int unreachable = 0;
-  for (std::size_t i = 0; i < np; ++i) {
-    (problems[i].problem.move_uav2 ? groups[0] : groups[1]).idx.push_back(i);
-    groups[2].idx.push_back(i);
-    by_gamma_class[(problems[i].problem.move_uav2 ? std::string("maneuverable")
-                                                  : std::string("semi_dynamic")) +
-                   ", gamma_c " + problems[i].gamma]
-        .push_back(i);
-    if (out[i][kReference].reported_failure) ++unreachable;
-  }
+  int unreachable = 0;  // problems where the reference found no feasible point
+};
 
-  std::ostringstream md;
+Grouping GroupProblems(const std::vector<DrawnProblem>& problems, const Outcomes& out) {
+  Grouping g;
+  for (std::size_t i = 0; i < problems.size(); ++i) {
+    (problems[i].problem.move_uav2 ? g.groups[0] : g.groups[1]).idx.push_back(i);
+    g.groups[2].idx.push_back(i);
+    g.by_gamma_class[(problems[i].problem.move_uav2 ? std::string("maneuverable")
+                                                    : std::string("semi_dynamic")) +
+                     ", gamma_c " + problems[i].gamma]
+        .push_back(i);
+    if (out[i][kReference].reported_failure) ++g.unreachable;
+  }
+  return g;
+}
+
+// What the Markdown header reports about the run besides the outcomes.
+struct RunFacts {
+  const Args& args;
+  const DrawSpec& spec;
+  std::string load_start;     // /proc/loadavg at the start
+  double reconstruction_err;  // [m]
+  Clock::time_point wall0;    // the start
+};
+
+// Step 9, the Markdown: the header (machine, problems, method, scoring).
+void WriteHeader(std::ostream& md, const RunFacts& run, const Grouping& g, std::size_t np) {
+  const Args& args = run.args;
   md << "# Slot-problem solvers side by side (issue 5)\n\n";
   md << "Generated by `" << (args.command.empty() ? "build-h4/bench/peer_comparison" : args.command)
      << "` at git commit `" << args.commit << "`.\n\n";
   md << "- Machine: " << Shell("uname -srm") << "; CPU: "
      << Shell("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'")
      << "; " << Shell("nproc") << " cores, shared with other work (load average "
-     << load_start << " at start, " << LoadAvg() << " at end).\n";
-  md << "- Problems: " << np << " slot problems (" << groups[0].idx.size()
-     << " maneuverable, " << groups[1].idx.size()
+     << run.load_start << " at start, " << LoadAvg() << " at end).\n";
+  md << "- Problems: " << np << " slot problems (" << g.groups[0].idx.size()
+     << " maneuverable, " << g.groups[1].idx.size()
      << " semi-dynamic) from seeded closed-loop episodes of the default scenario "
-        "(seed " << spec.seed << "; gamma_c off and 25 dB; semi_dynamic_f1 trial 0, "
+        "(seed " << run.spec.seed << "; gamma_c off and 25 dB; semi_dynamic_f1 trial 0, "
         "semi_dynamic_f2 trial 1, maneuverable trials 0-1; slots 2-30), written to `"
      << args.problems << "` and read by every solver. Reconstruction check: the "
         "episode's optimizer re-solving them reproduces the episode's positions to "
-     << Fmt("%.1e", reconstruction_err) << " m.\n";
+     << Fmt("%.1e", run.reconstruction_err) << " m.\n";
   md << "- Interleaved: each problem is solved by every solver in turn (order rotated), "
      << args.repeats << " times; per problem the median of the " << args.repeats
      << " times is kept"
@@ -431,63 +537,71 @@ int Main(int argc, char** argv) {
         "are timed around the call; the Python peer times its whole SCA loop with "
         "time.perf_counter, IPC excluded).\n";
   md << "- CRB ratio: CRB at the solver's point over the reference optimum, over the "
-     << (np - unreachable) << " problems where the reference found a feasible point"
-     << (unreachable ? " (" + std::to_string(unreachable) + " with none are listed apart)" : "")
+     << (np - g.unreachable) << " problems where the reference found a feasible point"
+     << (g.unreachable ? " (" + std::to_string(g.unreachable) + " with none are listed apart)"
+                       : "")
      << ". Violation: largest violation of the ORIGINAL constraints (mobility, "
         "separation, robust-SNR distance) in metres, max over problems; `infeasible` counts "
         "points failing them at the contract's relative tolerance 1e-9. `failures`: the "
         "solver itself reported failure (SCA: infeasible/invalid; SLSQP: NLopt failure "
         "code other than roundoff_limited; cvxopt: a subproblem not 'optimal'; reference: "
         "no feasible point).\n\n";
+}
 
-  auto table = [&](const std::vector<std::size_t>& idx) {
+// One solver's row of a group table: times, CRB ratios, violations, counts.
+void WriteSolverRow(std::ostream& md, const Outcomes& out, const std::vector<std::size_t>& idx,
+                    int s) {
+  std::vector<double> t, tmin, ratio, iters;
+  double viol = 0.0;
+  int infeasible = 0, failures = 0, off = 0;
+  for (std::size_t i : idx) {
+    const Outcome& o = out[i][s];
+    t.push_back(Median(o.times_us));
+    tmin.push_back(MinTime(o));
+    iters.push_back(o.iterations);
+    if (o.reported_failure) ++failures;
+    if (out[i][kReference].reported_failure) continue;
+    ratio.push_back(o.ratio);
+    if (!(o.ratio <= 1.001)) ++off;
+    viol = std::max(viol, o.max_violation_m);
+    if (!o.feasible) ++infeasible;
+  }
+  double worst = 0.0;
+  for (double r : ratio) worst = std::isnan(r) ? r : std::max(worst, r);
+  md << "| " << kSolverName[s] << " | " << TimeStr(Median(t)) << " | "
+     << TimeStr(Percentile(t, 90)) << " | " << TimeStr(Percentile(t, 99)) << " | "
+     << TimeStr(Median(tmin)) << " | "
+     << Fmt("%.6f", Median(ratio)) << " | "
+     << Fmt("%.6f", worst) << " | " << off << " | " << Fmt("%.1e", viol) << " | "
+     << infeasible << " | " << failures << " | ";
+  if (s == kSlsqp) md << Fmt("%.0f", Median(iters)) << " evals";
+  else if (s == kReference) md << Fmt("%.3g", Median(iters)) << " CRB evals";
+  else md << Fmt("%.0f", Median(iters));
+  md << " |\n";
+}
+
+// The table per group (maneuverable, semi-dynamic, all).
+void WriteGroupTables(std::ostream& md, const Outcomes& out, const Grouping& g) {
+  for (const Group& group : g.groups) {
+    if (group.idx.empty()) continue;
+    md << "## " << group.name << ": " << group.idx.size() << " problems\n\n";
     md << "| solver | median time/slot | p90 time/slot | p99 time/slot | median of fastest repeat "
           "| CRB ratio median | CRB ratio worst | > 1.001 | max violation [m] | infeasible "
           "| failures | iterations (median) |\n";
     md << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-    for (int s = 0; s < kNumSolvers; ++s) {
-      std::vector<double> t, tmin, ratio, iters;
-      double viol = 0.0;
-      int infeasible = 0, failures = 0, off = 0;
-      for (std::size_t i : idx) {
-        const Outcome& o = out[i][s];
-        t.push_back(Median(o.times_us));
-        tmin.push_back(*std::min_element(o.times_us.begin(), o.times_us.end()));
-        iters.push_back(o.iterations);
-        if (o.reported_failure) ++failures;
-        if (out[i][kReference].reported_failure) continue;
-        ratio.push_back(o.ratio);
-        if (!(o.ratio <= 1.001)) ++off;
-        viol = std::max(viol, o.max_violation_m);
-        if (!o.feasible) ++infeasible;
-      }
-      double worst = 0.0;
-      for (double r : ratio) worst = std::isnan(r) ? r : std::max(worst, r);
-      md << "| " << kSolverName[s] << " | " << TimeStr(Median(t)) << " | "
-         << TimeStr(Percentile(t, 90)) << " | " << TimeStr(Percentile(t, 99)) << " | "
-         << TimeStr(Median(tmin)) << " | "
-         << Fmt("%.6f", Median(ratio)) << " | "
-         << Fmt("%.6f", worst) << " | " << off << " | " << Fmt("%.1e", viol) << " | "
-         << infeasible << " | " << failures << " | ";
-      if (s == kSlsqp) md << Fmt("%.0f", Median(iters)) << " evals";
-      else if (s == kReference) md << Fmt("%.3g", Median(iters)) << " CRB evals";
-      else md << Fmt("%.0f", Median(iters));
-      md << " |\n";
-    }
+    for (int s = 0; s < kNumSolvers; ++s) WriteSolverRow(md, out, group.idx, s);
     md << "\n";
-  };
-  for (const Group& g : groups) {
-    if (g.idx.empty()) continue;
-    md << "## " << g.name << ": " << g.idx.size() << " problems\n\n";
-    table(g.idx);
   }
+}
 
+// Median time per slot by class and gamma_c, with cvxopt's inner times.
+void WriteClassTimes(std::ostream& md, const Outcomes& out, const Grouping& g) {
   md << "## Median time per slot by class and gamma_c\n\n| class | n |";
   for (int s = 0; s < kNumSolvers; ++s) md << ' ' << kSolverName[s] << " |";
   md << " cvxopt conelp per subproblem (median) | cvxopt subproblems/slot (median) |\n|---|---:|";
   for (int s = 0; s < kNumSolvers; ++s) md << "---:|";
   md << "---:|---:|\n";
-  for (const auto& [name, idx] : by_gamma_class) {
+  for (const auto& [name, idx] : g.by_gamma_class) {
     md << "| " << name << " | " << idx.size() << " |";
     for (int s = 0; s < kNumSolvers; ++s) {
       std::vector<double> t;
@@ -502,76 +616,81 @@ int Main(int argc, char** argv) {
     md << ' ' << TimeStr(Median(inner)) << " | " << Fmt("%.0f", Median(subs)) << " |\n";
   }
   md << "\n";
+}
 
-  // Speed ratios on maneuverable problems (per-problem ratio of medians).
-  {
-    std::vector<double> vs_slsqp, vs_cvx;
-    for (std::size_t i : groups[0].idx) {
-      const double t = Median(out[i][kScaProximal].times_us);
-      vs_slsqp.push_back(t / Median(out[i][kSlsqp].times_us));
-      vs_cvx.push_back(Median(out[i][kCvxopt].times_us) / t);
-    }
-    md << "Maneuverable slots, per-problem time ratios: sca_proximal / slsqp median "
-       << Fmt("%.2f", Median(vs_slsqp)) << " (p90 " << Fmt("%.2f", Percentile(vs_slsqp, 90))
-       << "); cvxopt_sca / sca_proximal median " << Fmt("%.0f", Median(vs_cvx))
-       << " (p10 " << Fmt("%.0f", Percentile(vs_cvx, 10)) << ").\n\n";
+// Speed ratios on maneuverable problems (per-problem ratio of medians).
+void WriteSpeedRatios(std::ostream& md, const Outcomes& out, const Group& maneuverable) {
+  std::vector<double> vs_slsqp, vs_cvx;
+  for (std::size_t i : maneuverable.idx) {
+    const double t = Median(out[i][kScaProximal].times_us);
+    vs_slsqp.push_back(t / Median(out[i][kSlsqp].times_us));
+    vs_cvx.push_back(Median(out[i][kCvxopt].times_us) / t);
   }
+  md << "Maneuverable slots, per-problem time ratios: sca_proximal / slsqp median "
+     << Fmt("%.2f", Median(vs_slsqp)) << " (p90 " << Fmt("%.2f", Percentile(vs_slsqp, 90))
+     << "); cvxopt_sca / sca_proximal median " << Fmt("%.0f", Median(vs_cvx))
+     << " (p10 " << Fmt("%.0f", Percentile(vs_cvx, 10)) << ").\n\n";
+}
 
-  // The aim of issue 5, checked on the maneuverable problems.
-  {
-    std::vector<double> t_sca, t_slsqp, t_cvx, t_sca_min, t_slsqp_min;
-    int within = 0, n_ref = 0;
-    for (std::size_t i : groups[0].idx) {
-      const auto& o = out[i];
-      t_sca.push_back(Median(o[kScaProximal].times_us));
-      t_slsqp.push_back(Median(o[kSlsqp].times_us));
-      t_cvx.push_back(Median(o[kCvxopt].times_us));
-      t_sca_min.push_back(*std::min_element(o[kScaProximal].times_us.begin(),
-                                            o[kScaProximal].times_us.end()));
-      t_slsqp_min.push_back(*std::min_element(o[kSlsqp].times_us.begin(),
-                                              o[kSlsqp].times_us.end()));
-      if (o[kReference].reported_failure) continue;
-      ++n_ref;
-      within += o[kScaProximal].ratio <= 1.001 && o[kScaProximal].feasible ? 1 : 0;
-    }
-    const double ms = Median(t_sca), mq = Median(t_slsqp), mc = Median(t_cvx);
-    md << "## Aim check (maneuverable slots, sca_proximal)\n\n";
-    md << "- Time no more than SLSQP: " << (ms <= mq ? "**met**" : "**not met**") << " (median "
-       << TimeStr(ms) << " vs " << TimeStr(mq) << ", " << Fmt("%.2f", ms / mq)
-       << "x; fastest-repeat medians " << TimeStr(Median(t_sca_min)) << " vs "
-       << TimeStr(Median(t_slsqp_min)) << ").\n";
-    md << "- CRB within 0.1 % of the reference optimum (and feasible): " << within << " of "
-       << n_ref << " problems" << (within == n_ref ? " (**met**)" : " (**not met**)") << ".\n";
-    md << "- Hundreds of times faster than the letter's route: median cvxopt_sca / sca_proximal = "
-       << Fmt("%.0f", mc / ms) << "x" << (mc / ms >= 100 ? " (**met**)" : " (**not met**)")
-       << ".\n\n";
+// The comparison's aims, checked on the maneuverable problems: no slower
+// than SLSQP, within 0.1 % of the reference, hundreds of times faster than
+// the letter's route.
+void WriteAimCheck(std::ostream& md, const Outcomes& out, const Group& maneuverable) {
+  std::vector<double> t_sca, t_slsqp, t_cvx, t_sca_min, t_slsqp_min;
+  int within = 0, n_ref = 0;
+  for (std::size_t i : maneuverable.idx) {
+    const auto& o = out[i];
+    t_sca.push_back(Median(o[kScaProximal].times_us));
+    t_slsqp.push_back(Median(o[kSlsqp].times_us));
+    t_cvx.push_back(Median(o[kCvxopt].times_us));
+    t_sca_min.push_back(MinTime(o[kScaProximal]));
+    t_slsqp_min.push_back(MinTime(o[kSlsqp]));
+    if (o[kReference].reported_failure) continue;
+    ++n_ref;
+    within += o[kScaProximal].ratio <= 1.001 && o[kScaProximal].feasible ? 1 : 0;
   }
+  const double ms = Median(t_sca), mq = Median(t_slsqp), mc = Median(t_cvx);
+  md << "## Aim check (maneuverable slots, sca_proximal)\n\n";
+  md << "- Time no more than SLSQP: " << (ms <= mq ? "**met**" : "**not met**") << " (median "
+     << TimeStr(ms) << " vs " << TimeStr(mq) << ", " << Fmt("%.2f", ms / mq)
+     << "x; fastest-repeat medians " << TimeStr(Median(t_sca_min)) << " vs "
+     << TimeStr(Median(t_slsqp_min)) << ").\n";
+  md << "- CRB within 0.1 % of the reference optimum (and feasible): " << within << " of "
+     << n_ref << " problems" << (within == n_ref ? " (**met**)" : " (**not met**)") << ".\n";
+  md << "- Hundreds of times faster than the letter's route: median cvxopt_sca / sca_proximal = "
+     << Fmt("%.0f", mc / ms) << "x" << (mc / ms >= 100 ? " (**met**)" : " (**not met**)")
+     << ".\n\n";
+}
 
-  // Issue 11's speed aims, per class: the SCA's median at most a fifth of
-  // SLSQP's, its 99th percentile at most SLSQP's median (same run).
+// The SCA's speed aims per class: its median at most a fifth of SLSQP's,
+// its 99th percentile at most SLSQP's median (same run).
+void WriteSpeedAims(std::ostream& md, const Outcomes& out, const Grouping& g) {
   md << "## Speed aims of issue 11 (sca_proximal against slsqp, this run)\n\n"
         "| class | sca median | sca p99 | slsqp median | slsqp p99 | median ratio | "
         "median <= slsqp/5 | p99 <= slsqp median |\n|---|---:|---:|---:|---:|---:|---|---|\n";
-  for (int g = 0; g < 2; ++g) {
+  for (int k = 0; k < 2; ++k) {
     std::vector<double> t_sca, t_slsqp;
-    for (std::size_t i : groups[g].idx) {
+    for (std::size_t i : g.groups[k].idx) {
       t_sca.push_back(Median(out[i][kScaProximal].times_us));
       t_slsqp.push_back(Median(out[i][kSlsqp].times_us));
     }
     if (t_sca.empty()) continue;
     const double ms = Median(t_sca), ps = Percentile(t_sca, 99);
     const double mq = Median(t_slsqp), pq = Percentile(t_slsqp, 99);
-    md << "| " << groups[g].name << " | " << TimeStr(ms) << " | " << TimeStr(ps) << " | "
+    md << "| " << g.groups[k].name << " | " << TimeStr(ms) << " | " << TimeStr(ps) << " | "
        << TimeStr(mq) << " | " << TimeStr(pq) << " | " << Fmt("%.2f", ms / mq) << " | "
        << (ms <= 0.2 * mq ? "**met**" : "**not met**") << " | "
        << (ps <= mq ? "**met**" : "**not met**") << " |\n";
   }
   md << "\n";
+}
 
-  // Problems where a solver is > 0.1 % above the reference.
+// Problems where a solver is > 0.1 % above the reference.
+void WriteAboveReference(std::ostream& md, const std::vector<DrawnProblem>& problems,
+                         const Outcomes& out) {
   md << "## Problems more than 0.1 % above the reference optimum\n\n";
   bool any = false;
-  for (std::size_t i = 0; i < np; ++i) {
+  for (std::size_t i = 0; i < problems.size(); ++i) {
     if (out[i][kReference].reported_failure) continue;
     for (int s = 0; s < kNumSolvers; ++s) {
       const Outcome& o = out[i][s];
@@ -589,37 +708,37 @@ int Main(int argc, char** argv) {
   }
   if (!any) md << "None.\n";
   md << "\n";
+}
 
-  if (unreachable > 0) {
-    md << "## Problems without a feasible point (reference found none)\n\n"
-          "| problem | scheme | gamma_c | slot |";
-    for (int s = 0; s < kNumSolvers; ++s) md << ' ' << kSolverName[s] << " violation [m] |";
-    md << "\n|---:|---|---|---:|";
-    for (int s = 0; s < kNumSolvers; ++s) md << "---:|";
-    md << "\n";
-    for (std::size_t i = 0; i < np; ++i) {
-      if (!out[i][kReference].reported_failure) continue;
-      md << "| " << i << " | " << problems[i].scheme << " | " << problems[i].gamma << " | "
-         << problems[i].slot << " |";
-      for (int s = 0; s < kNumSolvers; ++s) md << ' ' << Fmt("%.3g", out[i][s].max_violation_m) << " |";
-      md << "\n";
-    }
+// Problems where the reference found no feasible point: every solver's violation.
+void WriteUnreachable(std::ostream& md, const std::vector<DrawnProblem>& problems,
+                      const Outcomes& out, const Grouping& g) {
+  if (g.unreachable <= 0) return;
+  md << "## Problems without a feasible point (reference found none)\n\n"
+        "| problem | scheme | gamma_c | slot |";
+  for (int s = 0; s < kNumSolvers; ++s) md << ' ' << kSolverName[s] << " violation [m] |";
+  md << "\n|---:|---|---|---:|";
+  for (int s = 0; s < kNumSolvers; ++s) md << "---:|";
+  md << "\n";
+  for (std::size_t i = 0; i < problems.size(); ++i) {
+    if (!out[i][kReference].reported_failure) continue;
+    md << "| " << i << " | " << problems[i].scheme << " | " << problems[i].gamma << " | "
+       << problems[i].slot << " |";
+    for (int s = 0; s < kNumSolvers; ++s) md << ' ' << Fmt("%.3g", out[i][s].max_violation_m) << " |";
     md << "\n";
   }
+  md << "\n";
+}
 
-  std::array<int, kNumSolvers> inconsistent{};
-  std::array<double, kNumSolvers> repeat_dev{};
-  for (std::size_t i = 0; i < np; ++i) {
-    for (int s = 0; s < kNumSolvers; ++s) {
-      inconsistent[s] += out[i][s].consistent ? 0 : 1;
-      repeat_dev[s] = std::max(repeat_dev[s], out[i][s].repeat_dev_m);
-    }
-  }
+// Each solver's label and settings, the Python peer's start-up checks.
+void WriteSolverSettings(std::ostream& md, const Scenario& scenario, const Args& args,
+                         const Solvers& solvers) {
+  const SlsqpPeer& slsqp = solvers.slsqp;
   md << "## Solvers and settings\n\n";
   for (int s = 0; s < kNumSolvers; ++s) md << "- `" << kSolverName[s] << "`: " << kSolverLabel[s] << ".\n";
   md << "- `sca_proximal`, `sca_letter`: ScaOptions::FromScenario (k_max "
      << scenario.sca_max_iterations << ", eta " << scenario.sca_rel_tolerance
-     << ", max_restarts " << prox_opt.max_restarts
+     << ", max_restarts " << solvers.prox_opt.max_restarts
      << " (restarts are used by the proximal surrogate only)); iterations = SCA "
         "iterations of the returned run.\n";
   md << "- `slsqp`: NLopt " << "LD_SLSQP, variables (q - p)/(Vmax dT), objective CRB/CRB(p), "
@@ -635,10 +754,22 @@ int Main(int argc, char** argv) {
         "d1^2 (a second-order cone in q1), so every iterate meets the true robust constraint; "
         "cvxopt conelp, default tolerances, 1 BLAS thread); interpreter `" << args.python
      << "`; its start-up check: channel model vs the C++ disc "
-     << Fmt("%.1e", python.ready().value("disc_check_rel", -1.0))
+     << Fmt("%.1e", solvers.python.ready().value("disc_check_rel", -1.0))
      << " relative, amplitude convex in d1^2: "
-     << (python.ready().value("amplitude_convex_in_d2", false) ? "yes" : "NO") << ".\n";
+     << (solvers.python.ready().value("amplitude_convex_in_d2", false) ? "yes" : "NO") << ".\n";
   md << "- `reference`: ReferenceSolver with default ReferenceOptions.\n";
+}
+
+// Repeats that disagreed, the run's wall time, where the rows are.
+void WriteRunFooter(std::ostream& md, const Outcomes& out, const RunFacts& run) {
+  std::array<int, kNumSolvers> inconsistent{};
+  std::array<double, kNumSolvers> repeat_dev{};
+  for (const auto& row : out) {
+    for (int s = 0; s < kNumSolvers; ++s) {
+      inconsistent[s] += row[s].consistent ? 0 : 1;
+      repeat_dev[s] = std::max(repeat_dev[s], row[s].repeat_dev_m);
+    }
+  }
   md << "- Problems where a repeat returned a different point than the first (largest "
         "difference; the first repeat's point is scored):";
   for (int s = 0; s < kNumSolvers; ++s) {
@@ -647,13 +778,49 @@ int Main(int argc, char** argv) {
   }
   md << ".\n";
   md << "- Wall time of the whole run: "
-     << Fmt("%.0f s", std::chrono::duration<double>(Clock::now() - wall0).count()) << ".\n";
-  md << "- Per problem and solver: `" << args.csv << "`.\n";
+     << Fmt("%.0f s", std::chrono::duration<double>(Clock::now() - run.wall0).count()) << ".\n";
+  md << "- Per problem and solver: `" << run.args.csv << "`.\n";
+}
 
-  std::ofstream f(args.md);
+// Step 9: --md, the tables in reading order; also printed on stdout.
+bool WriteMarkdown(const Scenario& scenario, const std::vector<DrawnProblem>& problems,
+                   const Outcomes& out, const Solvers& solvers, const RunFacts& run) {
+  const Grouping g = GroupProblems(problems, out);
+  std::ostringstream md;
+  WriteHeader(md, run, g, problems.size());
+  WriteGroupTables(md, out, g);
+  WriteClassTimes(md, out, g);
+  WriteSpeedRatios(md, out, g.groups[0]);
+  WriteAimCheck(md, out, g.groups[0]);
+  WriteSpeedAims(md, out, g);
+  WriteAboveReference(md, problems, out);
+  WriteUnreachable(md, problems, out, g);
+  WriteSolverSettings(md, scenario, run.args, solvers);
+  WriteRunFooter(md, out, run);
+  std::ofstream f(run.args.md);
   f << md.str();
   std::cout << md.str();
-  return f ? 0 : 1;
+  return static_cast<bool>(f);
+}
+
+int Main(int argc, char** argv) {
+  Args args;
+  if (!ParseArgs(argc, argv, &args)) return 2;
+  if (args.commit.empty()) args.commit = Shell("git rev-parse --short HEAD 2>/dev/null");
+  const std::string load_start = LoadAvg();
+  const auto wall0 = Clock::now();
+
+  const Scenario scenario;  // the default "paper" scenario
+  const DrawSpec spec = DrawSpec::PeerDefault();
+  const std::vector<DrawnProblem> problems = DrawProblems(scenario, spec, args.limit);
+  if (!WriteProblems(args.problems, scenario, problems)) return 1;
+  const RunFacts run{args, spec, load_start, ReconstructionError(scenario, problems), wall0};
+
+  Solvers solvers(scenario, args);
+  Outcomes out = SolveAll(problems, args, solvers);
+  Score(scenario, problems, &out);
+  WriteCsv(args.csv, problems, out);
+  return WriteMarkdown(scenario, problems, out, solvers, run) ? 0 : 1;
 }
 
 }  // namespace
