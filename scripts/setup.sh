@@ -30,6 +30,7 @@ PACKAGES=(
 TEST_PACKAGES=(
   python3-nbclient python3-ipykernel python3-nbformat  # Jupyter: executes examples/notebooks/tour.ipynb
   chromium                 # headless browser: renders `bisac report`'s index.html (tests/report_browser_test.py)
+  universal-ctags          # function extents: docs/README.md runs scripts/function_lengths.sh
 )
 case "${1:-}" in
   "") ;;
