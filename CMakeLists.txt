@@ -59,6 +59,7 @@ if(BISAC_BUILD_FUZZERS)
   target_compile_options(bisac_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
+include(cmake/BisacBuildId.cmake)  # bisac_add_build_id: the build identity of a program
 add_subdirectory(core)
 add_subdirectory(montecarlo)
 # The Python module `bisac` (issue 14); not in sanitizer or fuzzer builds (an

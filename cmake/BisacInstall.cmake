@@ -57,6 +57,11 @@ write_basic_package_version_file(
   ${PROJECT_BINARY_DIR}/cmake/bisacConfigVersion.cmake
   VERSION ${PROJECT_VERSION}
   COMPATIBILITY SameMinorVersion)
+# Build identity (cmake/BisacBuildId.cmake): bisac_add_build_id for the programs built on the
+# package, and the installed libraries' id that their ids include.
+install(FILES ${PROJECT_SOURCE_DIR}/cmake/BisacBuildId.cmake ${PROJECT_SOURCE_DIR}/cmake/bisac_build_id.cmake
+              ${BISAC_LIBRARIES_BUILD_ID_FILE}
+        DESTINATION ${BISAC_INSTALL_CMAKEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/cmake/bisacConfig.cmake
               ${PROJECT_BINARY_DIR}/cmake/bisacConfigVersion.cmake
         DESTINATION ${BISAC_INSTALL_CMAKEDIR})

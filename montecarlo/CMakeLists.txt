@@ -8,6 +8,7 @@ add_library(bisac_montecarlo STATIC
   cluster_command.cc
   episode_command.cc
   eval_command.cc
+  output_lock.cc
   pcrb.cc
   progress.cc
   psi_calibration.cc
@@ -69,6 +70,27 @@ endif()
 set_source_files_properties(build_info.cc PROPERTIES
   COMPILE_DEFINITIONS "BISAC_GIT_COMMIT=\"${BISAC_GIT_COMMIT}\";BISAC_VERSION=\"${PROJECT_VERSION}\";BISAC_GLOG_VERSION=\"${BISAC_GLOG_VERSION}\"")
 
+# Build identity (cmake/BisacBuildId.cmake): the libraries' id hashes every source and header of
+# core/, montecarlo/ and cli/ (globbed, so a new file counts at once) and the compiler and flags
+# of both libraries, at build time; bisac_library_build_id() returns it and
+# bisac_libraries.buildid holds it for the programs built on them (bisac_add_build_id).
+file(GLOB BISAC_BUILD_ID_INPUTS CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/core/*.h ${PROJECT_SOURCE_DIR}/core/*.cc
+     ${PROJECT_SOURCE_DIR}/montecarlo/*.h ${PROJECT_SOURCE_DIR}/montecarlo/*.cc
+     ${PROJECT_SOURCE_DIR}/cli/*.h ${PROJECT_SOURCE_DIR}/cli/*.cc)
+set(bisac_id_dir ${CMAKE_CURRENT_BINARY_DIR}/build_id)
+bisac_build_id_flags(bisac_core ${bisac_id_dir}/core_flags.txt)
+bisac_build_id_flags(bisac_montecarlo ${bisac_id_dir}/montecarlo_flags.txt)
+set(BISAC_LIBRARIES_BUILD_ID_FILE ${PROJECT_BINARY_DIR}/bisac_libraries.buildid
+    CACHE INTERNAL "the bisac libraries' build id (bisac_add_build_id)")
+bisac_build_id_command(${bisac_id_dir}/bisac_library_build_id.cc bisac_library_build_id
+                       ${PROJECT_SOURCE_DIR}
+                       "${BISAC_BUILD_ID_INPUTS};${bisac_id_dir}/core_flags.txt;${bisac_id_dir}/montecarlo_flags.txt"
+                       ${BISAC_LIBRARIES_BUILD_ID_FILE})
+target_sources(bisac_montecarlo PRIVATE ${bisac_id_dir}/bisac_library_build_id.cc)
+set_source_files_properties(${bisac_id_dir}/bisac_library_build_id.cc PROPERTIES
+                            SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON)
+
 # MPI (issue 7): `mpirun -n K bisac run CAMPAIGN.toml --mpi`. Optional:
 # needs an MPI (Debian: libopenmpi-dev).
 option(BISAC_WITH_MPI "Build `bisac run --mpi` (needs MPI, e.g. libopenmpi-dev)" OFF)
@@ -88,3 +110,4 @@ if(BISAC_SANITIZE)  # the sanitizer build's command line at -O0 (CMakeLists.txt,
 endif()
 add_executable(bisac $<TARGET_OBJECTS:bisac_main>)
 target_link_libraries(bisac PRIVATE bisac::montecarlo CLI11::CLI11)
+bisac_add_build_id(bisac)  # `bisac --version`'s build id; checkpoints and shards record it

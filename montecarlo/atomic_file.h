@@ -23,7 +23,8 @@ bool WriteFileAtomically(const std::string& path, std::string_view content,
 bool SyncParentDirectory(const std::string& path, std::string* why);
 
 // Removes the temporary files PATH.tmp.* that a writer killed before its
-// rename left beside `path` (SIGKILL cannot be caught).
+// rename left beside `path` (SIGKILL cannot be caught); a temporary file of
+// a process that still runs on this host is kept.
 void RemoveStaleTemporaries(const std::string& path);
 
 // A set of files, all or nothing (issue 6): every file is first written and

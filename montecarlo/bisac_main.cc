@@ -29,6 +29,7 @@
 #include "montecarlo/cluster_command.h"
 #include "montecarlo/episode_command.h"
 #include "montecarlo/eval_command.h"
+#include "montecarlo/output_lock.h"
 #include "montecarlo/progress.h"
 #include "montecarlo/psi_calibration.h"
 #include "montecarlo/runner.h"
@@ -310,6 +311,7 @@ int main(int argc, char** argv) {
     }
     if (!run_shard.empty() || run_mpi) {
       bisac::ClusterRunArgs cargs;
+      cargs.command = bisac::CommandLine(argc, argv);
       cargs.campaign_path = campaign_path;
       if (run_trials) cargs.trials = static_cast<std::uint64_t>(*run_trials);
       if (run_seed) cargs.seed = static_cast<std::uint64_t>(*run_seed);
@@ -328,6 +330,8 @@ int main(int argc, char** argv) {
     // Issue 6: a run starts clean (results are written only when it
     // completes) unless --resume finds a checkpoint (issue 15); say which,
     // and whether DIR holds an earlier run's results or checkpoint.
+    bisac::OutputLock lock;  // one process per output folder (montecarlo/output_lock.h)
+    if (!bisac::LockForCommand(bisac::OutputLockPath(dir), "run", argc, argv, &lock)) return kUsageError;
     const std::string checkpoint_path =
         (std::filesystem::path(dir) / bisac::CheckpointFileName({}, false)).string();
     const bool has_checkpoint = std::filesystem::exists(checkpoint_path);

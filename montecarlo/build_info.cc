@@ -19,7 +19,19 @@
 #define BISAC_GLOG_VERSION "unknown"
 #endif
 
+// The libraries' id (generated at build time, montecarlo/CMakeLists.txt) and
+// the program's, defined by the .cc that bisac_add_build_id adds to it (weak:
+// absent from programs without one).
+extern "C" const char* bisac_library_build_id();
+extern "C" const char* bisac_executable_build_id() __attribute__((weak));
+
 namespace bisac {
+
+std::string BuildId() {
+  return bisac_executable_build_id != nullptr ? bisac_executable_build_id() : LibraryBuildId();
+}
+
+std::string LibraryBuildId() { return bisac_library_build_id(); }
 
 std::string ProjectVersion() { return BISAC_VERSION; }
 
@@ -53,7 +65,9 @@ nlohmann::json LibraryVersions() {
 }
 
 std::string VersionText() {
-  std::string text = fmt::format("bisac {}\ngit commit {}\n", ProjectVersion(), GitCommit());
+  std::string text = fmt::format("bisac {}\ngit commit {}\nbuild id {}{}\n", ProjectVersion(),
+                                 GitCommit(), BuildId(),
+                                 BuildId() == LibraryBuildId() ? "" : " (libraries " + LibraryBuildId() + ")");
   const nlohmann::json versions = LibraryVersions();  // kept alive over the loop
   for (const auto& [name, version] : versions.items()) {
     text += fmt::format("{} {}\n", name, version.get<std::string>());

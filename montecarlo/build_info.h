@@ -17,6 +17,16 @@ std::string ProjectVersion();
 // the tree is not a git checkout.
 std::string GitCommit();
 
+// The build identity of this program: 16 hex digits of the hash of what was
+// compiled into it (every bisac source and header, the program's own sources,
+// the compiler and the flags), computed at build time (cmake/BisacBuildId.cmake),
+// so an edit rebuilt without reconfiguring changes it. A program built with
+// bisac_add_build_id reports its own id; any other (the test suites) the
+// libraries' (LibraryBuildId). Checkpoints and shard files record it.
+std::string BuildId();
+// The bisac libraries' id (their sources, headers, compiler and flags).
+std::string LibraryBuildId();
+
 // {"eigen": "3.4.0", "ceres": "2.1.0", "tomlplusplus": "3.3.0", "fmt": "9.1.0",
 //  "nlohmann_json": "3.11.2", "cli11": "2.1.2", "glog": "0.6.0", "openmp": "201511",
 //  "mpi": "MPI 3.1, Open MPI 4.1.4" (BISAC_WITH_MPI builds only), "compiler": "..."}.
@@ -26,6 +36,7 @@ nlohmann::json LibraryVersions();
 // What `bisac --version` prints, one item per line:
 //   bisac 0.1.0
 //   git commit 0123abc...
+//   build id 0123456789abcdef (BuildId(); the libraries' id follows when it differs)
 //   eigen 3.4.0
 //   ... (every entry of LibraryVersions(), in its key order)
 //   random123 (header-only; its headers carry no version)

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -86,11 +88,16 @@ bool PrepareResumed(const Campaign& campaign, const ShardHeader& h, const RunOpt
 }
 
 // Reads every record of a checkpoint file (checksum and end marker checked).
-bool ReadCheckpointFile(const std::string& path, ShardHeader* header,
-                        std::vector<std::string>* records, nlohmann::json* timing,
-                        std::string* why, bool* other_version) {
+bool ReadCheckpointFile(const std::string& path, const CheckpointBytes* preloaded,
+                        ShardHeader* header, std::vector<std::string>* records,
+                        nlohmann::json* timing, std::string* why, bool* other_version) {
   ShardReader reader;
-  if (!reader.Open(path, why, kCheckpointMagic)) {
+  if (preloaded != nullptr && !preloaded->error.empty()) {
+    if (why != nullptr) *why = path + ": " + preloaded->error;
+    return false;
+  }
+  if (preloaded != nullptr ? !reader.OpenBytes(path, preloaded->bytes, why, kCheckpointMagic)
+                           : !reader.Open(path, why, kCheckpointMagic)) {
     *other_version = reader.other_version();
     return false;
   }
@@ -159,6 +166,10 @@ std::string CheckpointMismatch(const ShardHeader& h, const Campaign& campaign,
     diffs.push_back(fmt::format("bisac version {} (commit {}) in the checkpoint, {} (commit {}) here",
                                 h.bisac_version, h.git_commit, BisacVersion(), GitCommit()));
   }
+  if (h.build_id != BuildId()) {
+    diffs.push_back(fmt::format("build id {} in the checkpoint, {} here (another build: its "
+                                "sources, headers, compiler or flags differ)", h.build_id, BuildId()));
+  }
   CampaignDifferences(h.checkpoint.value("campaign", nlohmann::json::object()), campaign.ToJson(),
                       &diffs);
   std::string out;
@@ -166,16 +177,31 @@ std::string CheckpointMismatch(const ShardHeader& h, const Campaign& campaign,
   return out;
 }
 
+CheckpointBytes ReadCheckpointBytes(const std::string& path) {
+  CheckpointBytes out;
+  std::error_code ec;
+  out.exists = !path.empty() && std::filesystem::exists(path, ec);
+  if (!out.exists) return out;
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in.good() && !in.eof()) out.error = std::string("cannot read: ") + std::strerror(errno);
+  out.bytes = text.str();
+  return out;
+}
+
 RunStatus OpenCheckpointedRun(const Campaign& campaign, const ShardSpec& spec, CheckpointKind kind,
                               const RunOptions& options, ProgressMeter* progress,
-                              PreparedCampaign* prepared, ResumedRun* resumed, std::string* why) {
+                              PreparedCampaign* prepared, ResumedRun* resumed, std::string* why,
+                              const CheckpointBytes* preloaded) {
   const CheckpointOptions& ck = options.checkpoint;
   auto log = [&](const std::string& m) {
     if (ck.log) ck.log(m);
   };
   *resumed = ResumedRun{};
   std::error_code ec;
-  if (!ck.resume || ck.path.empty() || !std::filesystem::exists(ck.path, ec)) {
+  const bool exists = preloaded != nullptr ? preloaded->exists : std::filesystem::exists(ck.path, ec);
+  if (!ck.resume || ck.path.empty() || !exists) {
     if (ck.resume) log(fmt::format("--resume: no checkpoint at {}; starting clean", ck.path));
     return PrepareCampaign(campaign, options, progress, prepared, why);
   }
@@ -184,7 +210,7 @@ RunStatus OpenCheckpointedRun(const Campaign& campaign, const ShardSpec& spec, C
   std::vector<std::string> payloads;
   std::string e;
   bool other_version = false;
-  if (!ReadCheckpointFile(ck.path, &h, &payloads, &resumed->timing, &e, &other_version)) {
+  if (!ReadCheckpointFile(ck.path, preloaded, &h, &payloads, &resumed->timing, &e, &other_version)) {
     return Refuse(ck.path, (other_version ? "" : "damaged: ") + e, why);
   }
   const std::string diff = CheckpointMismatch(h, campaign, spec, kind);

@@ -77,15 +77,28 @@ struct ResumedRun {
   nlohmann::json timing;             // the earlier processes' wall times
 };
 
+// A checkpoint file as one process read it (MPI: rank 0 reads it once and
+// broadcasts these bytes, so every rank decodes the same file and reaches the
+// same verdict; ranks that would each read the file could see different ones).
+struct CheckpointBytes {
+  bool exists = false;  // there was a file at the path
+  std::string bytes;    // its content
+  std::string error;    // why it could not be read ("" when it was)
+};
+// Reads the checkpoint at `path` whole.
+CheckpointBytes ReadCheckpointBytes(const std::string& path);
+
 // Opens a run. With options.checkpoint.resume and a checkpoint at its path:
 // reads it, checks it is of this run (campaign, seed, trials, psi, scenario,
 // shard, bisac version and commit) and whole, and prepares the campaign with
 // the stored psi; kRefused with *why naming what differs or what is damaged.
 // Otherwise prepares the campaign clean (PrepareCampaign, calibrating psi
-// when asked). Says what it did through options.checkpoint.log.
+// when asked). Says what it did through options.checkpoint.log. With
+// `preloaded`, the checkpoint is those bytes (the file is not read here).
 RunStatus OpenCheckpointedRun(const Campaign& campaign, const ShardSpec& spec, CheckpointKind kind,
                               const RunOptions& options, ProgressMeter* progress,
-                              PreparedCampaign* prepared, ResumedRun* resumed, std::string* why);
+                              PreparedCampaign* prepared, ResumedRun* resumed, std::string* why,
+                              const CheckpointBytes* preloaded = nullptr);
 
 // Names every difference between the run a checkpoint header describes and
 // this one ("" when none).

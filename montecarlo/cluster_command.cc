@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "montecarlo/checkpoint.h"
+#include "montecarlo/output_lock.h"
 #include "montecarlo/progress.h"
 #include "montecarlo/runner.h"
 #include "montecarlo/shard.h"
@@ -72,6 +73,10 @@ int ClusterRunCommand(const ClusterRunArgs& args, const Campaign& loaded) {
   if (!args.shard.empty()) {
     ShardSpec spec;
     if (!ParseShardSpec(args.shard, &spec, &why)) return Usage("run", why);
+    OutputLock lock;  // one process per shard of a folder (montecarlo/output_lock.h)
+    if (!LockForCommand(ShardLockPath(args.dir, spec.index, spec.count), "run", args.command, &lock)) {
+      return kUsageError;
+    }
     options.checkpoint.path = args.dir + "/" + CheckpointFileName(spec, true);
     std::string path;
     RunStatus st;
@@ -96,7 +101,7 @@ int ClusterRunCommand(const ClusterRunArgs& args, const Campaign& loaded) {
 #ifdef BISAC_WITH_MPI
   // Rank 0 keeps the checkpoint of `bisac run` (issue 15): either resumes the other.
   options.checkpoint.path = args.dir + "/" + CheckpointFileName({}, false);
-  return MpiRunCommand(src, campaign, options, args.dir, args.quiet);
+  return MpiRunCommand(src, campaign, options, args.dir, args.quiet, args.command);
 #else
   return Usage("run", "--mpi: this bisac was built without MPI (configure with -DBISAC_WITH_MPI=ON)");
 #endif
@@ -111,6 +116,10 @@ int MergeCommand(const std::vector<std::string>& inputs, const std::string& out_
     return Failure("merge", std::string(e.what()) + "; nothing written");
   }
   const std::string dir = out_dir.empty() ? summary.campaign.output_dir : out_dir;
+  OutputLock lock;  // one process per output folder (montecarlo/output_lock.h)
+  std::string command = "bisac merge";
+  for (const std::string& in : inputs) command += " " + in;
+  if (!LockForCommand(OutputLockPath(dir), "merge", command + " --out " + dir, &lock)) return kUsageError;
   if (!WriteCampaignOutputs(dir, summary, &why)) return Failure("merge", why);
   for (const std::string& w : PsiCalibrationWarnings(summary)) std::cerr << "bisac merge: warning: " << w << "\n";
   if (!quiet) {

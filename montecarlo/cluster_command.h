@@ -29,6 +29,7 @@ struct ClusterRunArgs {
   double checkpoint_every_s = 30.0;     // --checkpoint-every, validated
   bool resume = false;                  // --resume
   std::string resume_command;           // printed when interrupted
+  std::string command;                  // the command line (recorded in the output folder's lock)
 };
 
 // `campaign` is what `bisac run` loaded (overrides applied); the file is

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "montecarlo/checkpoint.h"
+#include "montecarlo/output_lock.h"
 #include "montecarlo/progress.h"
 #include "montecarlo/signals.h"
 #include "montecarlo/summary_writer.h"
@@ -28,10 +29,33 @@ constexpr int kPartialTag = 7;
   std::abort();
 }
 
+// Rank 0's string, on every rank.
+void BroadcastString(std::string* s, int rank) {
+  std::uint64_t n = rank == 0 ? s->size() : 0;
+  MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+  if (rank != 0) s->assign(static_cast<std::size_t>(n), '\0');
+  constexpr std::uint64_t kChunk = 1u << 30;  // MPI counts are int
+  for (std::uint64_t at = 0; at < n; at += kChunk) {
+    MPI_Bcast(s->data() + at, static_cast<int>(std::min(kChunk, n - at)), MPI_CHAR, 0, MPI_COMM_WORLD);
+  }
+}
+
+// Rank 0 reads the checkpoint (when resuming) and every rank gets its bytes.
+CheckpointBytes BroadcastCheckpoint(const CheckpointOptions& ck, int rank) {
+  CheckpointBytes c;
+  if (rank == 0 && ck.resume) c = ReadCheckpointBytes(ck.path);
+  int exists = c.exists ? 1 : 0;
+  MPI_Bcast(&exists, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  c.exists = exists != 0;
+  BroadcastString(&c.bytes, rank);
+  BroadcastString(&c.error, rank);
+  return c;
+}
+
 }  // namespace
 
 int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const RunOptions& options_in,
-                  const std::string& dir, bool quiet) {
+                  const std::string& dir, bool quiet, const std::string& command) {
   (void)src;
   int provided = 0;
   MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
@@ -43,6 +67,16 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
   if (rank != 0) {
     options.progress = false;
     options.progress_every_s = 0.0;
+  }
+
+  // One process per output folder: rank 0 (which writes DIR) takes its lock
+  // and every rank learns whether it did.
+  OutputLock lock;
+  int locked = rank != 0 || LockForCommand(OutputLockPath(dir), "run", command, &lock) ? 1 : 0;
+  MPI_Bcast(&locked, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (locked == 0) {
+    MPI_Finalize();
+    return 2;
   }
 
   const auto ranks = static_cast<std::uint64_t>(size);
@@ -65,25 +99,29 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
                              PlannedCalibrationEpisodes(campaign),
                          options.progress_every_s);
 
-  // Every rank opens the run the same way (a resumed checkpoint is read by
-  // each: the same verdict, psi and start everywhere); only rank 0 logs and
-  // writes checkpoints (issue 15).
+  // Rank 0 reads the checkpoint and broadcasts its bytes; every rank opens the
+  // run from them (the same psi and start everywhere) and follows rank 0's
+  // verdict; only rank 0 logs and writes checkpoints (issue 15).
   if (rank != 0) options.checkpoint.log = nullptr;
+  const CheckpointBytes checkpoint_bytes = BroadcastCheckpoint(options.checkpoint, rank);
   PreparedCampaign prepared;
   ResumedRun resumed;
   RunStatus st;
   try {
     st = OpenCheckpointedRun(campaign, ShardSpec{}, CheckpointKind::kFold, options, &progress,
-                             &prepared, &resumed, &why);
+                             &prepared, &resumed, &why, &checkpoint_bytes);
   } catch (const std::exception& e) {
     Abort(rank, e.what(), 1);
   }
-  if (st == RunStatus::kInvalid || st == RunStatus::kRefused) {
-    // Every rank sees the same input, hence the same verdict.
+  const bool refused = st == RunStatus::kInvalid || st == RunStatus::kRefused;
+  int root_refused = refused ? 1 : 0;
+  MPI_Bcast(&root_refused, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (root_refused != 0) {  // rank 0's refusal, on every rank
     if (rank == 0) std::cerr << "bisac run: error: " << why << "\n";
     MPI_Finalize();
     return 2;
   }
+  if (refused) Abort(rank, "refused what rank 0 accepted: " + why, 1);
   if (st == RunStatus::kInterrupted) Abort(rank, "interrupted during the psi calibration", 130);
 
   // Every rank must run the same campaign with the same psi, to the bit.

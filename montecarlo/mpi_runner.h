@@ -29,8 +29,11 @@ namespace bisac {
 
 // Calls MPI_Init/MPI_Finalize itself. Returns the exit status (the same on
 // every rank).
+// Rank 0 takes DIR's lock (montecarlo/output_lock.h; `command` is recorded
+// in it) and reads the checkpoint; it broadcasts the refusal, or the
+// checkpoint's bytes, to every rank.
 int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const RunOptions& options,
-                  const std::string& dir, bool quiet);
+                  const std::string& dir, bool quiet, const std::string& command = "bisac run --mpi");
 
 }  // namespace bisac
 

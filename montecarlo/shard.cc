@@ -167,9 +167,9 @@ std::string CampaignHash(const Campaign& campaign, const std::vector<double>& po
   for (double psi : point_psi) points += Hex64(std::bit_cast<std::uint64_t>(psi)) + ",";
   const std::string text = fmt::format(
       "{}\npsi_bits={:016x}\npoint_psi_bits={}\nblock_size={}\nshard_format={}\nversion={}\n"
-      "commit={}\n",
+      "commit={}\nbuild={}\n",
       j.dump(), std::bit_cast<std::uint64_t>(campaign.scenario.psi), points, kTrialBlockSize,
-      kFormatVersion, BisacVersion(), GitCommit());
+      kFormatVersion, BisacVersion(), GitCommit(), BuildId());
   return Hex64(codec::Fnv1a64(text));
 }
 
@@ -295,6 +295,7 @@ nlohmann::json ShardHeader::ToJson() const {
   j["seed"] = campaign.seed;
   j["bisac_version"] = bisac_version;
   j["git_commit"] = git_commit;
+  j["build_id"] = build_id;
   j["threads"] = threads;
   if (!checkpoint.is_null()) j["checkpoint"] = checkpoint;
   return j;
@@ -339,6 +340,7 @@ bool ShardHeader::FromJson(const nlohmann::json& j, ShardHeader* h, std::string*
     r.campaign.seed = j.at("seed").get<std::uint64_t>();
     r.bisac_version = j.at("bisac_version").get<std::string>();
     r.git_commit = j.at("git_commit").get<std::string>();
+    r.build_id = j.value("build_id", std::string("none"));
     r.threads = j.at("threads").get<int>();
     r.checkpoint = j.value("checkpoint", nlohmann::json());
     if (r.spec.count < 1 || r.spec.index >= r.spec.count) {
@@ -372,6 +374,7 @@ ShardHeader MakeShardHeader(const PreparedCampaign& prepared, const CampaignSour
   h.campaign = src;
   h.bisac_version = BisacVersion();
   h.git_commit = GitCommit();
+  h.build_id = BuildId();
   h.threads = threads;
   return h;
 }
@@ -410,8 +413,9 @@ bool PrepareFromHeader(const ShardHeader& h, PreparedCampaign* prepared, std::st
     if (why != nullptr) {
       *why = fmt::format(
           "campaign hash {} does not match the rebuilt campaign's {} (written by another bisac "
-          "build: version {}, commit {}; this is version {}, commit {})",
-          h.campaign_hash, hash, h.bisac_version, h.git_commit, BisacVersion(), GitCommit());
+          "build: version {}, commit {}, build id {}; this is version {}, commit {}, build id {})",
+          h.campaign_hash, hash, h.bisac_version, h.git_commit, h.build_id, BisacVersion(),
+          GitCommit(), BuildId());
     }
     return false;
   }
@@ -428,8 +432,21 @@ bool PrepareFromHeader(const ShardHeader& h, PreparedCampaign* prepared, std::st
 
 bool ShardReader::Open(const std::string& path, std::string* why, std::string_view magic) {
   path_ = path;
-  in_.open(path, std::ios::binary);
-  if (!in_) return Fail(why, "cannot open: " + std::string(std::strerror(errno)));
+  file_.open(path, std::ios::binary);
+  in_ = &file_;
+  if (!file_) return Fail(why, "cannot open: " + std::string(std::strerror(errno)));
+  return OpenStream(why, magic);
+}
+
+bool ShardReader::OpenBytes(const std::string& path, std::string bytes, std::string* why,
+                            std::string_view magic) {
+  path_ = path;
+  bytes_.str(std::move(bytes));
+  in_ = &bytes_;
+  return OpenStream(why, magic);
+}
+
+bool ShardReader::OpenStream(std::string* why, std::string_view magic) {
   std::string head(8, '\0');
   if (!Read(head.data(), 8) || head != magic) {
     if (head.compare(0, 7, magic.substr(0, 7)) == 0) {
@@ -458,7 +475,7 @@ char ShardReader::Next(std::string* payload, std::string* why) {
   if (!Read(&tag, 1)) return Fail(why, "truncated: no end marker (an unfinished shard?)"), 0;
   if (tag == 'E') {
     std::string tail(16, '\0');
-    if (!in_.read(tail.data(), 16)) return Fail(why, "truncated end marker"), 0;
+    if (!in_->read(tail.data(), 16)) return Fail(why, "truncated end marker"), 0;
     std::string_view v(tail);
     std::uint64_t records = 0, hash = 0;
     codec::GetU64(&v, &records);
@@ -467,7 +484,7 @@ char ShardReader::Next(std::string* payload, std::string* why) {
     if (records != records_) {
       return Fail(why, fmt::format("{} records, the end marker says {}", records_, records)), 0;
     }
-    if (in_.peek() != std::char_traits<char>::eof()) {
+    if (in_->peek() != std::char_traits<char>::eof()) {
       return Fail(why, "bytes after the end marker"), 0;
     }
     return 'E';
@@ -484,7 +501,7 @@ bool ShardReader::Fail(std::string* why, const std::string& m) {
 }
 
 bool ShardReader::Read(char* p, std::size_t n) {
-  if (!in_.read(p, static_cast<std::streamsize>(n))) return false;
+  if (!in_->read(p, static_cast<std::streamsize>(n))) return false;
   hash_ = codec::Fnv1a64(std::string_view(p, n), hash_);
   return true;
 }
@@ -712,6 +729,12 @@ bool MergeShards(const std::vector<std::string>& inputs, CampaignSummary* summar
   const ShardHeader& first = readers[0]->header();
   for (std::size_t i = 1; i < readers.size(); ++i) {
     const ShardHeader& h = readers[i]->header();
+    if (h.build_id != first.build_id) {
+      return fail(fmt::format("{}: a shard of another build: build id {} in it, {} in {} (each "
+                              "build id hashes the sources, compiler and flags of the bisac "
+                              "that wrote the shard; run every shard with one build)",
+                              files[i], h.build_id, first.build_id, files[0]));
+    }
     if (h.campaign_hash != first.campaign_hash) {
       return fail(fmt::format(
           "{}: a shard of another campaign: campaign hash {} (campaign '{}', {} trials, seed {}, "

@@ -42,7 +42,8 @@
 // The campaign hash: FNV-1a 64 of the resolved campaign (Campaign::ToJson
 // without its `source` and `output`, which name places, not the
 // experiment), the psi used (its bits) and every point's, the block size, the shard format
-// version, the bisac version and the git commit it was built from. Shards of
+// version, the bisac version, the git commit and the build id (BuildId(): the
+// hash of the sources, compiler and flags) it was built from. Shards of
 // a different campaign, psi, or bisac build refuse to merge.
 #ifndef BISAC_MONTECARLO_SHARD_H_
 #define BISAC_MONTECARLO_SHARD_H_
@@ -50,6 +51,7 @@
 #include <cstdint>
 #include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -113,6 +115,7 @@ struct ShardHeader {
   CampaignSource campaign;
   std::string bisac_version;
   std::string git_commit;
+  std::string build_id;  // BuildId() of the writer ("none" in files from before build ids)
   int threads = 0;
   // A checkpoint's state (montecarlo/checkpoint.h); null in a shard file.
   nlohmann::json checkpoint;
@@ -174,7 +177,14 @@ class ShardWriter {
 // names the file.
 class ShardReader {
  public:
+  ShardReader() = default;
+  ShardReader(const ShardReader&) = delete;  // in_ points into the object
+  ShardReader& operator=(const ShardReader&) = delete;
   bool Open(const std::string& path, std::string* why, std::string_view magic = kShardMagic);
+  // The same from the file's bytes, read elsewhere (MPI: rank 0 reads a
+  // checkpoint once and broadcasts it); `path` names it in messages.
+  bool OpenBytes(const std::string& path, std::string bytes, std::string* why,
+                 std::string_view magic = kShardMagic);
   // Next record: 'B' (a block partial), 'T' (timing JSON) or 'E' (the end,
   // checked). 0 with *why on error.
   char Next(std::string* payload, std::string* why);
@@ -189,8 +199,12 @@ class ShardReader {
   bool Read(char* p, std::size_t n);
   bool ReadBytes(std::string* out);
 
+  bool OpenStream(std::string* why, std::string_view magic);
+
   std::string path_;
-  std::ifstream in_;
+  std::ifstream file_;
+  std::istringstream bytes_;
+  std::istream* in_ = &file_;
   std::uint64_t hash_ = 0xcbf29ce484222325ull;
   std::uint64_t records_ = 0;
   ShardHeader header_;

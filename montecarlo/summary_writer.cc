@@ -227,6 +227,7 @@ nlohmann::json MetaJson(const CampaignSummary& s) {
                  "any thread count"},
   };
   j["git_commit"] = GitCommit();
+  j["build_id"] = BuildId();
   j["versions"] = LibraryVersions();
   j["wall_time_s"] = s.wall_s;
   j["calibration_wall_time_s"] = s.calibration_wall_s;

@@ -39,6 +39,7 @@ pybind11_add_module(bisac_python MODULE NO_EXTRAS  # no LTO: the libraries are n
 add_library(bisac::python ALIAS bisac_python)
 target_link_libraries(bisac_python PRIVATE bisac::montecarlo bisac::options)
 target_compile_definitions(bisac_python PRIVATE BISAC_VERSION="${PROJECT_VERSION}")
+bisac_add_build_id(bisac_python)  # bisac.build_info()["build_id"]; checkpoints record it
 # For the tests (tests/CMakeLists.txt): the interpreter and the PYTHONPATH.
 set(BISAC_PYTHON_EXECUTABLE ${Python_EXECUTABLE} CACHE INTERNAL "The Python the module is built for")
 set(BISAC_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR} CACHE INTERNAL "PYTHONPATH for the built module")

@@ -17,6 +17,7 @@
 #include "montecarlo/build_info.h"
 #include "montecarlo/episode_command.h"
 #include "montecarlo/eval_command.h"
+#include "montecarlo/output_lock.h"
 #include "montecarlo/runner.h"
 #include "montecarlo/summary_writer.h"
 #include "python/interruptible_call.h"
@@ -84,6 +85,17 @@ py::tuple Run(const std::string& campaign_path, std::optional<std::int64_t> tria
   if (!LoadRunCampaign({campaign_path, trials, seed, threads}, &campaign, &why)) {
     throw py::value_error(why);
   }
+  // One process per output folder (montecarlo/output_lock.h): refused with
+  // RuntimeError naming the holder's pid and host.
+  OutputLock lock;
+  if (!out.empty()) {
+    std::string note;
+    if (!lock.Acquire(OutputLockPath(out), "python bisac.run(" + campaign_path + ", out=" + out + ")",
+                      &why, &note)) {
+      throw std::runtime_error(why);
+    }
+    if (!note.empty()) PyErr_WarnEx(PyExc_RuntimeWarning, note.c_str(), 1);
+  }
   std::atomic<int> stop{0};
   RunOptions options;
   options.threads = threads;
@@ -119,6 +131,7 @@ PYBIND11_MODULE(_bisac, m) {
     py::dict d;
     d["version"] = BISAC_VERSION;
     d["git_commit"] = bisac::GitCommit();
+    d["build_id"] = bisac::BuildId();
     d["libraries"] = bp::ToPython(bisac::LibraryVersions());
     return d;
   });

@@ -19,7 +19,7 @@ endfunction()
 #   header of their own (GCC uses one only with the optimisation level it was made with).
 set(BISAC_O0_SUITES eval_command_test runner_test interrupt_test calibration_test campaign_test
     shard_test mpi_test cli_bad_input_test faults_test cli_help_test example_planner_test
-    checkpoint_test resume_test scenario_test)
+    checkpoint_test resume_test scenario_test output_lock_test)
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/bisac_test_pch.cc
      CONTENT "// Host of the suites' precompiled headers (tests/CMakeLists.txt).\n")
 add_library(bisac_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/bisac_test_pch.cc)
@@ -100,6 +100,17 @@ if(BISAC_TEST_PYTHON3)
            COMMAND ${BISAC_TEST_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/results_outputs_test.py -v
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
+# results/ is what the code computes: every committed campaign (results/*/meta.json) recomputed
+# with this build and compared byte for byte, every table and figure redrawn by the scripts of
+# scripts/run.sh and compared, the README's numbers checked against the tables. A stale results/
+# fails here; `bash scripts/run.sh` regenerates it.
+if(BISAC_TEST_PYTHON3)
+  add_test(NAME results_fresh_test
+           COMMAND ${BISAC_TEST_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/results_fresh_test.py
+                   --bisac $<TARGET_FILE:bisac> --work ${CMAKE_CURRENT_BINARY_DIR}/results_fresh
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(results_fresh_test PROPERTIES TIMEOUT 600 LABELS results)
+endif()
 # The command line's --version and every subcommand's --help example (issue 14).
 bisac_add_test(cli_help_test)
 target_link_libraries(cli_help_test PRIVATE CLI11::CLI11)  # CLI11_VERSION, the reference
@@ -152,6 +163,14 @@ add_test(NAME install_consumer_test
                  -DPYTHON=${BISAC_INSTALL_TEST_PYTHON}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install_consumer_test PROPERTIES TIMEOUT 300)
+# Build identity on the installed package: a copied program rebuilt after one edit refuses the
+# checkpoint its first build wrote, naming both build ids (tests/build_id_test.cmake).
+add_test(NAME build_id_test
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/build_id_test
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/build_id_test.cmake)
+set_tests_properties(build_id_test PROPERTIES TIMEOUT 300)
 # The Python module (issue 14): python/tests/test_*.py under pytest, with the
 # interpreter the module was built for (Debian's python3, python/CMakeLists.txt).
 if(TARGET bisac_python)
@@ -168,6 +187,9 @@ bisac_add_test(checkpoint_test)
 add_dependencies(checkpoint_test bisac)  # runs the binary
 bisac_add_test(resume_test)
 add_dependencies(resume_test bisac)  # runs the binary
+# One process per output folder: the lock, its takeover, another host's (montecarlo/output_lock.h).
+bisac_add_test(output_lock_test)
+add_dependencies(output_lock_test bisac)  # runs the binary
 # Infeasibility policies (issue 12).
 bisac_add_test(infeasible_policy_test)
 bisac_add_test(robust_guarantee_test)

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <regex>
 #include <set>
@@ -69,6 +70,15 @@ TEST(CliVersion, PrintsTheVersionTheCommitAndEveryLibrary) {
   EXPECT_EQ(Lines(o.out).at(0), std::string("bisac ") + BISAC_EXPECTED_VERSION);
   ASSERT_TRUE(v.count("git")) << o.out;
   EXPECT_TRUE(std::regex_match(v.at("git"), std::regex("commit ([0-9a-f]{40}|unknown)"))) << v.at("git");
+  // The build id: the program's own (16 hex digits), then the libraries' as the build wrote it
+  // (bisac_libraries.buildid, hashed at build time by cmake/bisac_build_id.cmake).
+  ASSERT_TRUE(v.count("build")) << o.out;
+  std::ifstream id_file(BISAC_BINARY_DIR "/bisac_libraries.buildid");
+  std::string library_id;
+  id_file >> library_id;
+  ASSERT_EQ(library_id.size(), 16u);
+  EXPECT_TRUE(std::regex_match(v.at("build"), std::regex("id [0-9a-f]{16} \\(libraries " + library_id + "\\)")))
+      << v.at("build");
   // The references: each library's own version macros, read here independently.
   const std::map<std::string, std::string> expected = {
       {"eigen", fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -116,6 +117,65 @@ TEST(MpiTest, RankZeroCheckpointsAndAnyRankCountResumes) {
   EXPECT_EQ(ReadText(dir / "m/summary.csv"), ReadText(dir / "one/summary.csv"));
   EXPECT_EQ(bisac::testing::DropColumn(ReadText(dir / "m/trajectories.csv"), "solve_us"),
             bisac::testing::DropColumn(ReadText(dir / "one/trajectories.csv"), "solve_us"));
+}
+
+// Rank 0 reads the checkpoint and broadcasts it: ranks that see different
+// folders (here each its own working directory: rank 0's holds a checkpoint,
+// rank 1's none) still resume from rank 0's, to the one-process bytes. When
+// every rank read the file itself, rank 1 started clean and sent blocks rank 0
+// had already folded.
+TEST(MpiTest, RankZeroReadsTheCheckpointForEveryRank) {
+  ScratchDir dir("mpi_bcast");
+  const std::string file = dir / "resumable.toml";
+  WriteText(file, bisac::testing::kResumable);
+  const auto one = RunBisac({"run", file, "--out", dir / "one", "--quiet"}, dir.path());
+  ASSERT_EQ(one.status, 0) << one.err;
+  std::filesystem::create_directories(dir / "a");
+  std::filesystem::create_directories(dir / "b");
+  {
+    bisac::testing::ScopedEnv hook("BISAC_TEST_KILL_IN_CHECKPOINT", "3");
+    const auto r = RunBisac({"run", file, "--out", dir / "a/out", "--quiet", "--checkpoint-every",
+                             "0.000001"}, dir.path());
+    ASSERT_NE(r.status, 0) << r.err;
+  }
+  ASSERT_TRUE(std::filesystem::exists(dir / "a/out/checkpoint.bisackpt"));
+  std::vector<std::string> full = {BISAC_MPIEXEC, "--oversubscribe"};
+  if (::geteuid() == 0) full.push_back("--allow-run-as-root");
+  for (const char* wdir : {"a", "b"}) {
+    for (const std::string& a : {std::string("-n"), std::string("1"), std::string("-wdir"),
+                                 dir / wdir, BisacBinary(), std::string("run"), file,
+                                 std::string("--mpi"), std::string("--threads"), std::string("1"),
+                                 std::string("--out"), std::string("out"), std::string("--resume")}) {
+      full.push_back(a);
+    }
+    if (std::string(wdir) == "a") full.push_back(":");
+  }
+  Child child(full, dir / "mpmd_stderr.txt");
+  ASSERT_EQ(child.Wait(std::chrono::minutes(2)), 0) << ReadText(dir / "mpmd_stderr.txt");
+  const std::string err = ReadText(dir / "mpmd_stderr.txt");
+  EXPECT_GT(bisac::testing::RecoveredTrials(err), 0) << err;
+  EXPECT_EQ(ReadText(dir / "a/out/summary.csv"), ReadText(dir / "one/summary.csv")) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "b/out/summary.csv"));
+}
+
+// One process per output folder, under MPI too: rank 0 finds DIR locked by a
+// live process and every rank stops with exit status 2 (no hang), the holder named.
+TEST(MpiTest, ALockedFolderIsRefusedOnEveryRank) {
+  ScratchDir dir("mpi_lock");
+  const std::string file = dir / "mpi.toml";
+  WriteText(file, kCampaign);
+  std::filesystem::create_directories(dir / "m");
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  WriteText(dir / "m/bisac-run.lock", "pid " + std::to_string(::getpid()) + "\nhost " + host +
+                                          "\nstarted now\ncommand mpi_test\n");
+  std::string err;
+  EXPECT_EQ(MpiRun(2, {"run", file, "--mpi", "--threads", "1", "--out", dir / "m", "--quiet"},
+                   dir.path(), &err),
+            2)
+      << err;
+  EXPECT_NE(err.find("pid " + std::to_string(::getpid()) + " on host " + host), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "m/summary.csv"));
 }
 
 }  // namespace

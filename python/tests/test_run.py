@@ -104,3 +104,30 @@ def test_ctrl_c_interrupts_a_run(tmp_path):
     assert stdout.strip() == "KeyboardInterrupt"
     assert waited_s < 10
     assert not out.exists()  # an interrupted run writes nothing
+
+
+def _lock_text(pid, host):
+    return f"pid {pid}\nhost {host}\nstarted 2026-01-01T00:00:00Z\ncommand bisac run other.toml\n"
+
+
+def test_a_locked_out_folder_is_refused_naming_the_holder(tmp_path):
+    import socket
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "bisac-run.lock").write_text(_lock_text(os.getpid(), socket.gethostname()))
+    with pytest.raises(RuntimeError, match=f"pid {os.getpid()} on host {socket.gethostname()}"):
+        bisac.run(SMOKE, trials=2, out=out)
+    assert not (out / "summary.csv").exists()
+
+
+def test_a_stale_lock_is_taken_over_and_said(tmp_path):
+    import socket
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()  # its pid is dead now
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "bisac-run.lock").write_text(_lock_text(child.pid, socket.gethostname()))
+    with pytest.warns(RuntimeWarning, match=f"took over .* pid {child.pid}"):
+        bisac.run(SMOKE, trials=2, out=out)
+    assert (out / "summary.csv").exists()
+    assert not (out / "bisac-run.lock").exists()  # released when the run ended
