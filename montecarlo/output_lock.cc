@@ -90,10 +90,14 @@ std::string HostName() {
 OutputLock::~OutputLock() { Release(); }
 
 void OutputLock::Release() {
-  if (fd_ < 0) return;
-  ::unlink(path_.c_str());  // while the flock is held: a waiting process then sees another inode
-  ::close(fd_);
-  fd_ = -1;
+  if (fd_ >= 0) {
+    ::unlink(path_.c_str());  // while the flock is held: a waiting process then sees another inode
+    ::close(fd_);
+    fd_ = -1;
+  }
+  // A folder made for the lock alone goes with it (a run that wrote nothing leaves nothing).
+  if (!made_dir_.empty()) ::rmdir(made_dir_.c_str());
+  made_dir_.clear();
 }
 
 bool OutputLock::Acquire(const std::string& path, const std::string& command, std::string* why,
@@ -101,7 +105,10 @@ bool OutputLock::Acquire(const std::string& path, const std::string& command, st
   Release();
   std::error_code ec;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+  if (!dir.empty() && !std::filesystem::exists(dir, ec)) {
+    std::filesystem::create_directories(dir, ec);
+    if (!ec) made_dir_ = dir.string();
+  }
   const std::string me = HostName();
   for (int attempt = 0; attempt < 100; ++attempt) {
     const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);

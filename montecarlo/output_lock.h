@@ -46,6 +46,7 @@ class OutputLock {
 
  private:
   std::string path_;
+  std::string made_dir_;  // the folder Acquire created (removed on release if empty)
   int fd_ = -1;
 };
 
