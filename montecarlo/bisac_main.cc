@@ -331,7 +331,7 @@ int main(int argc, char** argv) {
     // completes) unless --resume finds a checkpoint (issue 15); say which,
     // and whether DIR holds an earlier run's results or checkpoint.
     bisac::OutputLock lock;  // one process per output folder (montecarlo/output_lock.h)
-    if (!bisac::LockForCommand(bisac::OutputLockPath(dir), "run", argc, argv, &lock)) return kUsageError;
+    if (const int rc = bisac::LockForCommand(bisac::OutputLockPath(dir), "run", argc, argv, &lock)) return rc;
     const std::string checkpoint_path =
         (std::filesystem::path(dir) / bisac::CheckpointFileName({}, false)).string();
     const bool has_checkpoint = std::filesystem::exists(checkpoint_path);

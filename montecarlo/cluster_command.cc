@@ -74,8 +74,8 @@ int ClusterRunCommand(const ClusterRunArgs& args, const Campaign& loaded) {
     ShardSpec spec;
     if (!ParseShardSpec(args.shard, &spec, &why)) return Usage("run", why);
     OutputLock lock;  // one process per shard of a folder (montecarlo/output_lock.h)
-    if (!LockForCommand(ShardLockPath(args.dir, spec.index, spec.count), "run", args.command, &lock)) {
-      return kUsageError;
+    if (const int rc = LockForCommand(ShardLockPath(args.dir, spec.index, spec.count), "run", args.command, &lock)) {
+      return rc;
     }
     options.checkpoint.path = args.dir + "/" + CheckpointFileName(spec, true);
     std::string path;
@@ -119,7 +119,7 @@ int MergeCommand(const std::vector<std::string>& inputs, const std::string& out_
   OutputLock lock;  // one process per output folder (montecarlo/output_lock.h)
   std::string command = "bisac merge";
   for (const std::string& in : inputs) command += " " + in;
-  if (!LockForCommand(OutputLockPath(dir), "merge", command + " --out " + dir, &lock)) return kUsageError;
+  if (const int rc = LockForCommand(OutputLockPath(dir), "merge", command + " --out " + dir, &lock)) return rc;
   if (!WriteCampaignOutputs(dir, summary, &why)) return Failure("merge", why);
   for (const std::string& w : PsiCalibrationWarnings(summary)) std::cerr << "bisac merge: warning: " << w << "\n";
   if (!quiet) {

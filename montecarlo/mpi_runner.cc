@@ -72,11 +72,11 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
   // One process per output folder: rank 0 (which writes DIR) takes its lock
   // and every rank learns whether it did.
   OutputLock lock;
-  int locked = rank != 0 || LockForCommand(OutputLockPath(dir), "run", command, &lock) ? 1 : 0;
-  MPI_Bcast(&locked, 1, MPI_INT, 0, MPI_COMM_WORLD);
-  if (locked == 0) {
+  int lock_status = rank == 0 ? LockForCommand(OutputLockPath(dir), "run", command, &lock) : 0;
+  MPI_Bcast(&lock_status, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (lock_status != 0) {
     MPI_Finalize();
-    return 2;
+    return lock_status;
   }
 
   const auto ranks = static_cast<std::uint64_t>(size);

@@ -103,6 +103,7 @@ void OutputLock::Release() {
 bool OutputLock::Acquire(const std::string& path, const std::string& command, std::string* why,
                          std::string* note) {
   Release();
+  io_error_ = false;
   std::error_code ec;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   if (!dir.empty() && !std::filesystem::exists(dir, ec)) {
@@ -114,6 +115,7 @@ bool OutputLock::Acquire(const std::string& path, const std::string& command, st
     const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0) {
       *why = fmt::format("cannot create the lock {}: {}", path, std::strerror(errno));
+      io_error_ = true;
       return false;
     }
     const bool flocked = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
@@ -159,7 +161,10 @@ bool OutputLock::Acquire(const std::string& path, const std::string& command, st
         ::pwrite(fd, mine.data(), mine.size(), 0) != static_cast<ssize_t>(mine.size()) ||
         ::fsync(fd) != 0) {
       *why = fmt::format("cannot write the lock {}: {}", path, std::strerror(errno));
+      ::unlink(path.c_str());  // ours (or a stale one) under our flock: leave nothing behind
       ::close(fd);
+      io_error_ = true;
+      Release();  // the folder, if made for it
       return false;
     }
     path_ = path;
@@ -179,19 +184,19 @@ std::string CommandLine(int argc, char** argv) {
   return out;
 }
 
-bool LockForCommand(const std::string& path, const std::string& cmd,
-                    const std::string& command_line, OutputLock* lock) {
+int LockForCommand(const std::string& path, const std::string& cmd,
+                   const std::string& command_line, OutputLock* lock) {
   std::string why, note;
   if (!lock->Acquire(path, command_line, &why, &note)) {
     std::cerr << "bisac " << cmd << ": error: " << why << "\n";
-    return false;
+    return lock->io_error() ? 1 : 2;
   }
   if (!note.empty()) std::cerr << "bisac " << cmd << ": " << note << "\n";
-  return true;
+  return 0;
 }
 
-bool LockForCommand(const std::string& path, const std::string& cmd, int argc, char** argv,
-                    OutputLock* lock) {
+int LockForCommand(const std::string& path, const std::string& cmd, int argc, char** argv,
+                   OutputLock* lock) {
   return LockForCommand(path, cmd, CommandLine(argc, argv), lock);
 }
 

@@ -43,11 +43,14 @@ class OutputLock {
                std::string* note);
   void Release();
   bool held() const { return fd_ >= 0; }
+  // The last Acquire failed to create or write the file (not: in use).
+  bool io_error() const { return io_error_; }
 
  private:
   std::string path_;
   std::string made_dir_;  // the folder Acquire created (removed on release if empty)
   int fd_ = -1;
+  bool io_error_ = false;
 };
 
 // argv joined by spaces (recorded in the lock as the holder's command).
@@ -55,11 +58,12 @@ std::string CommandLine(int argc, char** argv);
 
 // For the command line: takes `lock` at `path` for `bisac CMD` (command_line
 // recorded); a refusal is printed as "bisac CMD: error: ..." and a takeover
-// as "bisac CMD: ..." on stderr. False when refused (exit status 2).
-bool LockForCommand(const std::string& path, const std::string& cmd,
-                    const std::string& command_line, OutputLock* lock);
-bool LockForCommand(const std::string& path, const std::string& cmd, int argc, char** argv,
-                    OutputLock* lock);
+// as "bisac CMD: ..." on stderr. Returns the exit status: 0 taken, 2 in use
+// by another run, 1 the lock file cannot be written (a full disk).
+int LockForCommand(const std::string& path, const std::string& cmd,
+                   const std::string& command_line, OutputLock* lock);
+int LockForCommand(const std::string& path, const std::string& cmd, int argc, char** argv,
+                   OutputLock* lock);
 
 }  // namespace bisac
 

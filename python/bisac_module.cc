@@ -92,7 +92,9 @@ py::tuple Run(const std::string& campaign_path, std::optional<std::int64_t> tria
     std::string note;
     if (!lock.Acquire(OutputLockPath(out), "python bisac.run(" + campaign_path + ", out=" + out + ")",
                       &why, &note)) {
-      throw std::runtime_error(why);
+      if (!lock.io_error()) throw std::runtime_error(why);  // in use by another run
+      PyErr_SetString(PyExc_OSError, why.c_str());
+      throw py::error_already_set();
     }
     if (!note.empty()) PyErr_WarnEx(PyExc_RuntimeWarning, note.c_str(), 1);
   }
