@@ -29,6 +29,7 @@ results/bench (benchmarks, machine-specific).
 """
 
 import argparse
+import concurrent.futures
 import csv
 import glob
 import io
@@ -320,9 +321,12 @@ def main():
         if without_columns(read(os.path.join(RESULTS, rel)), WALL_COLUMNS) != \
                 without_columns(read(out), WALL_COLUMNS):
             errors.append(f"results/{rel} is not what `bisac {shlex.join(args)}` computes now")
-    for args in script_commands():
-        cmd = [a.python] + relocated(args, tmp_results)
-        print(f"  {args[0]}: {run(cmd, args[0]):.1f} s", flush=True)
+    # The scripts are single-threaded and independent (each writes its own files): two at a time.
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        jobs = [(args[0], pool.submit(run, [a.python] + relocated(args, tmp_results), args[0]))
+                for args in script_commands()]
+        for script, job in jobs:
+            print(f"  {script}: {job.result():.1f} s", flush=True)
     errors += compare_outputs(tmp_results)
     if not a.keep and a.work is None:
         shutil.rmtree(work, ignore_errors=True)
