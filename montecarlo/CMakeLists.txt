@@ -1,5 +1,5 @@
-# bisac::montecarlo - scenario/campaign files, runner, statistics; and the
-# `bisac` command line.
+# bisac::montecarlo - scenario/campaign files, runner, statistics; the
+# `bisac` command line is in cli/ (bisac::cli).
 add_library(bisac_montecarlo STATIC
   atomic_file.cc
   build_info.cc
@@ -71,21 +71,22 @@ set_source_files_properties(build_info.cc PROPERTIES
   COMPILE_DEFINITIONS "BISAC_GIT_COMMIT=\"${BISAC_GIT_COMMIT}\";BISAC_VERSION=\"${PROJECT_VERSION}\";BISAC_GLOG_VERSION=\"${BISAC_GLOG_VERSION}\"")
 
 # Build identity (cmake/BisacBuildId.cmake): the libraries' id hashes every source and header of
-# core/, montecarlo/ and cli/ (globbed, so a new file counts at once) and the compiler and flags
+# core/, montecarlo/ and montecarlo/cli/ (globbed, so a new file counts at once) and the compiler and flags
 # of both libraries, at build time; bisac_library_build_id() returns it and
 # bisac_libraries.buildid holds it for the programs built on them (bisac_add_build_id).
 file(GLOB BISAC_BUILD_ID_INPUTS CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/core/*.h ${PROJECT_SOURCE_DIR}/core/*.cc
      ${PROJECT_SOURCE_DIR}/montecarlo/*.h ${PROJECT_SOURCE_DIR}/montecarlo/*.cc
-     ${PROJECT_SOURCE_DIR}/cli/*.h ${PROJECT_SOURCE_DIR}/cli/*.cc)
+     ${PROJECT_SOURCE_DIR}/montecarlo/cli/*.h ${PROJECT_SOURCE_DIR}/montecarlo/cli/*.cc)
 set(bisac_id_dir ${CMAKE_CURRENT_BINARY_DIR}/build_id)
 bisac_build_id_flags(bisac_core ${bisac_id_dir}/core_flags.txt)
 bisac_build_id_flags(bisac_montecarlo ${bisac_id_dir}/montecarlo_flags.txt)
+bisac_build_id_flags(bisac_cli ${bisac_id_dir}/cli_flags.txt)  # montecarlo/cli/CMakeLists.txt
 set(BISAC_LIBRARIES_BUILD_ID_FILE ${PROJECT_BINARY_DIR}/bisac_libraries.buildid
     CACHE INTERNAL "the bisac libraries' build id (bisac_add_build_id)")
 bisac_build_id_command(${bisac_id_dir}/bisac_library_build_id.cc bisac_library_build_id
                        ${PROJECT_SOURCE_DIR}
-                       "${BISAC_BUILD_ID_INPUTS};${bisac_id_dir}/core_flags.txt;${bisac_id_dir}/montecarlo_flags.txt"
+                       "${BISAC_BUILD_ID_INPUTS};${bisac_id_dir}/core_flags.txt;${bisac_id_dir}/montecarlo_flags.txt;${bisac_id_dir}/cli_flags.txt"
                        ${BISAC_LIBRARIES_BUILD_ID_FILE})
 target_sources(bisac_montecarlo PRIVATE ${bisac_id_dir}/bisac_library_build_id.cc)
 set_source_files_properties(${bisac_id_dir}/bisac_library_build_id.cc PROPERTIES
@@ -101,13 +102,8 @@ if(BISAC_WITH_MPI)
   target_compile_definitions(bisac_montecarlo PUBLIC BISAC_WITH_MPI)
 endif()
 
-# bisac_main.cc is compiled once (one of the costliest units, ~25 s CPU) and linked
-# both into `bisac` and into tests/' bisac_example_planner (issue 11, item 5).
-add_library(bisac_main OBJECT bisac_main.cc)
-target_link_libraries(bisac_main PRIVATE bisac::montecarlo CLI11::CLI11)
-if(BISAC_SANITIZE)  # the sanitizer build's command line at -O0 (CMakeLists.txt, BISAC_O0_DRIVERS)
-  target_compile_options(bisac_main PRIVATE ${BISAC_DRIVER_COMPILE_OPTIONS})
-endif()
-add_executable(bisac $<TARGET_OBJECTS:bisac_main>)
-target_link_libraries(bisac PRIVATE bisac::montecarlo CLI11::CLI11)
+# The command line as a library (bisac::cli), and `bisac`: one line over it.
+add_subdirectory(cli)
+add_executable(bisac bisac_main.cc)
+target_link_libraries(bisac PRIVATE bisac::cli)
 bisac_add_build_id(bisac)  # `bisac --version`'s build id; checkpoints and shards record it
