@@ -20,6 +20,7 @@
 #include "montecarlo/build_info.h"
 #include "montecarlo/episode_command.h"
 #include "montecarlo/eval_command.h"
+#include "montecarlo/output_lock.h"
 #include "montecarlo/runner.h"
 #include "montecarlo/summary_writer.h"
 #include "python/interruptible_call.h"
@@ -120,6 +121,19 @@ py::tuple Run(const std::string& campaign_path, std::optional<std::int64_t> tria
   std::vector<std::string> labels;
   for (const SchemeConfig& sc : campaign.schemes) labels.push_back(sc.Label());
   nlohmann::json python_planners = PythonPlannerSources(labels);
+  // One process per output folder (montecarlo/output_lock.h): refused with
+  // RuntimeError naming the holder's pid and host.
+  OutputLock lock;
+  if (!out.empty()) {
+    std::string note;
+    if (!lock.Acquire(OutputLockPath(out), "python bisac.run(" + campaign_path + ", out=" + out + ")",
+                      &why, &note)) {
+      if (!lock.io_error()) throw std::runtime_error(why);  // in use by another run
+      PyErr_SetString(PyExc_OSError, why.c_str());
+      throw py::error_already_set();
+    }
+    if (!note.empty()) PyErr_WarnEx(PyExc_RuntimeWarning, note.c_str(), 1);
+  }
   std::atomic<int> stop{0};
   RunOptions options;
   options.threads = threads;
@@ -156,6 +170,7 @@ PYBIND11_MODULE(_bisac, m) {
     py::dict d;
     d["version"] = BISAC_VERSION;
     d["git_commit"] = bisac::GitCommit();
+    d["build_id"] = bisac::BuildId();
     d["libraries"] = bp::ToPython(bisac::LibraryVersions());
     return d;
   });

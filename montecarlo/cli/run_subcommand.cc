@@ -20,6 +20,7 @@
 #include "montecarlo/cli/command_line.h"
 #include "montecarlo/cli/command_support.h"
 #include "montecarlo/cluster_command.h"
+#include "montecarlo/output_lock.h"
 #include "montecarlo/report_command.h"
 #include "montecarlo/runner.h"
 #include "montecarlo/signals.h"
@@ -59,6 +60,7 @@ int RunOnCluster(const RunCommandOptions& o, const Campaign& campaign, const std
   cargs.checkpoint_every_s = o.checkpoint_every_s;
   cargs.resume = o.resume;
   cargs.resume_command = ResumeCommand(invocation.argc, invocation.argv);
+  cargs.command = CommandLine(invocation.argc, invocation.argv);
   return ClusterRunCommand(cargs, campaign);
 }
 
@@ -103,6 +105,10 @@ RunOptions LocalRunOptions(const RunCommandOptions& o, const std::string& checkp
 // The whole campaign in this process; the outputs when it completes.
 int RunLocally(const RunCommandOptions& o, const Campaign& campaign, const std::string& dir,
                const Invocation& invocation) {
+  OutputLock lock;  // one process per output folder (montecarlo/output_lock.h)
+  if (const int rc = LockForCommand(OutputLockPath(dir), "run", invocation.argc, invocation.argv, &lock)) {
+    return rc;
+  }
   const std::string checkpoint_path = (std::filesystem::path(dir) / CheckpointFileName({}, false)).string();
   AnnounceStart(o, dir, checkpoint_path);
   InstallInterruptHandlers();
