@@ -6,7 +6,8 @@
 #   results/paper/      the paper campaign: psi calibration, 1000 trials x 5
 #                       schemes x 7 gamma_c points (bisac run paper.toml), and
 #                       the SCA convergence data of Fig. 2 (bisac convergence)
-#   results/consistency/  per-slot NEES of every scheme, tracker = ekf and iekf
+#   results/consistency/  per-slot NEES of every scheme, tracker = ekf, iekf, ukf;
+#                       results/unit_reflection/ the same at |xi|^2 = 1
 #                       (bisac run consistency.toml)
 #   results/guarantee/  psi with stated confidence beside the point estimate,
 #                       three seeds (guarantee.toml; results/guarantee.py)
@@ -33,8 +34,10 @@ echo "== the paper campaign (montecarlo/campaigns/paper.toml)"
 "$BISAC" run montecarlo/campaigns/paper.toml --out results/paper
 "$BISAC" convergence --pt-dbm 30,35,40,45 --slot 2 --seed 1 --out results/paper/convergence.csv
 
-echo "== filter consistency, EKF against IEKF (montecarlo/campaigns/consistency.toml)"
+echo "== filter consistency, EKF, IEKF and UKF (montecarlo/campaigns/consistency.toml)"
 "$BISAC" run montecarlo/campaigns/consistency.toml --out results/consistency
+echo "== the trackers where the EKF fails: |xi|^2 = 1 (montecarlo/campaigns/unit_reflection.toml)"
+"$BISAC" run montecarlo/campaigns/unit_reflection.toml --out results/unit_reflection
 
 echo "== figures and tables"
 PY=$(bash scripts/find_python.sh)
