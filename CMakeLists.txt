@@ -19,6 +19,20 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+# NLopt (SLSQP): the lookahead planner's solver (core/horizon_solver.cc) and a
+# peer in bench/. Debian ships two configs named NLopt (cmake/nlopt:
+# NLopt::nlopt, cmake/nlopt_cxx: NLopt::nlopt_cxx); prefer the C++ one (its
+# library also exports the C API that core/ calls).
+if(NOT DEFINED NLopt_DIR AND
+   EXISTS "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx/NLoptConfig.cmake")
+  set(NLopt_DIR "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx")
+endif()
+find_package(NLopt REQUIRED)
+if(TARGET NLopt::nlopt_cxx)
+  set(BISAC_NLOPT_TARGET NLopt::nlopt_cxx)
+else()
+  set(BISAC_NLOPT_TARGET NLopt::nlopt)
+endif()
 
 # Random123 is header-only and ships no CMake config.
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)

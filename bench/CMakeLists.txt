@@ -18,20 +18,7 @@ bisac_add_benchmark(sca_benchmark)
 bisac_add_benchmark(episode_benchmark)
 bisac_add_benchmark(montecarlo_benchmark)
 
-# NLopt (SLSQP) is a peer of the benchmark issue only. Debian ships two
-# configs named NLopt (cmake/nlopt: NLopt::nlopt, cmake/nlopt_cxx:
-# NLopt::nlopt_cxx); prefer the C++ one. nlopt.hpp works with either.
-if(NOT DEFINED NLopt_DIR AND
-   EXISTS "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx/NLoptConfig.cmake")
-  set(NLopt_DIR "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx")
-endif()
-find_package(NLopt REQUIRED)
-if(TARGET NLopt::nlopt_cxx)
-  set(BISAC_NLOPT_TARGET NLopt::nlopt_cxx)
-else()
-  set(BISAC_NLOPT_TARGET NLopt::nlopt)
-endif()
-
+# NLopt (SLSQP, found at the top level: the lookahead planner's solver) is a peer here.
 add_executable(peer_comparison peer_comparison.cc slsqp_peer.cc)
 target_link_libraries(peer_comparison PRIVATE bisac::core bisac::montecarlo
                                               bisac_bench_problems ${BISAC_NLOPT_TARGET})

@@ -31,13 +31,18 @@ add_library(bisac_core STATIC
   maneuverable_planner.cc
   non_robust_planner.cc
   geometric_planner.cc
+  # The receding-horizon planner (SPEC section 6, "lookahead"), one unit per concept.
+  horizon_covariance.cc
+  horizon_problem.cc
+  horizon_solver.cc
+  lookahead_planner.cc
   scientific_format.cc  # the per-slot log line's numbers, exact and fast (issue 11)
 )
 add_library(bisac::core ALIAS bisac_core)
 target_include_directories(bisac_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)  # installed: cmake/BisacInstall.cmake
 target_link_libraries(bisac_core
   PUBLIC Eigen3::Eigen bisac::random123 bisac::options
-  PRIVATE Ceres::ceres)
+  PRIVATE Ceres::ceres ${BISAC_NLOPT_TARGET})
 # Build cost (issue 11, item 5): Eigen/Core, which every unit includes (~2 s of CPU each),
 # is parsed once, into a precompiled header.
 target_precompile_headers(bisac_core PRIVATE <Eigen/Core>)

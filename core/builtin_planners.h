@@ -16,6 +16,9 @@ std::unique_ptr<Planner> MakeSemiDynamicF2Planner(const Scenario& s);  // semi_d
 std::unique_ptr<Planner> MakeManeuverablePlanner(const Scenario& s);   // maneuverable_planner.cc
 std::unique_ptr<Planner> MakeNonRobustPlanner(const Scenario& s);      // non_robust_planner.cc
 std::unique_ptr<Planner> MakeGeometricPlanner(const Scenario& s);      // geometric_planner.cc
+std::unique_ptr<Planner> MakeLookaheadPlanner(const Scenario& s);      // lookahead_planner.cc
+std::unique_ptr<Planner> MakeLookaheadSemiDynamicF1Planner(const Scenario& s);  // lookahead_planner.cc
+std::unique_ptr<Planner> MakeLookaheadSemiDynamicF2Planner(const Scenario& s);  // lookahead_planner.cc
 
 }  // namespace bisac
 

@@ -69,6 +69,7 @@ std::vector<SlotRecord> Episode::Run(std::uint64_t seed,
 
   std::vector<SlotRecord> out;
   out.reserve(s.num_slots);
+  PlannerMemory memory;  // what the planner carries between this run's slots
 
   auto finish = [&](SlotRecord* r, const Belief& pred) {
     const Vec2 u = PositionOf(r->x_true);
@@ -130,6 +131,8 @@ std::vector<SlotRecord> Episode::Run(std::uint64_t seed,
     context.eps = r.eps;
     context.previous = q;
     context.scenario = &s;
+    context.x_pred = pred.mean;
+    context.memory = &memory;
     PlannerSummary summary;
     q = planner_->Plan(context, &summary);
     r.sca_iters = summary.iterations;

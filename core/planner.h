@@ -29,6 +29,14 @@
 
 namespace bisac {
 
+// What a planner carries from one slot of an episode to the next: the
+// receding-horizon planner's last plan q[n-1..n+K-2] (SPEC section 6,
+// "lookahead"), its warm start. The episode owns one per run, empty at slot
+// 2; planners that plan one slot ignore it.
+struct PlannerMemory {
+  std::vector<UavPair> plan;  // [m]
+};
+
 // What a planner knows at slot n (n >= 2).
 struct PlannerContext {
   int slot = 2;                             // n, 1-based
@@ -37,6 +45,12 @@ struct PlannerContext {
   double eps = 0.0;                         // eps_n (0 for a non-robust planner)
   UavPair previous{Vec2::Zero(), Vec2::Zero()};  // q_m[n-1] [m]
   const Scenario* scenario = nullptr;       // the episode's scenario (never null)
+  // x_hat[n|n-1], the whole predicted state (its position is u_hat) [m, m/s];
+  // what a planner that predicts further (lookahead, G^k x_hat) needs.
+  State x_pred = State::Zero();
+  // The episode's memory for this planner; null when the caller keeps none
+  // (the lookahead planner then warm-starts from holding the positions).
+  PlannerMemory* memory = nullptr;
 };
 
 // What a planner did at one slot.

@@ -19,6 +19,12 @@ const std::vector<PlannerInfo>& BuiltIn() {
       {"non_robust", "maneuverable with eps = 0 (ablation)", MakeNonRobustPlanner, "none"},
       {"geometric", "closed-form step toward the H/sqrt(2), 90-degree geometry (baseline)",
        MakeGeometricPlanner, "none"},
+      {"lookahead", "both UAVs, receding horizon of horizon_slots slots (pcrb summed)",
+       MakeLookaheadPlanner, "none"},
+      {"lookahead_semi_dynamic_f1", "UAV-2 held at q2^f1, UAV-1 by receding horizon",
+       MakeLookaheadSemiDynamicF1Planner, "f1"},
+      {"lookahead_semi_dynamic_f2", "UAV-2 held at q2^f2, UAV-1 by receding horizon",
+       MakeLookaheadSemiDynamicF2Planner, "f2"},
   };
   return planners;
 }

@@ -226,6 +226,7 @@ bool Scenario::IsValid(std::string* why) const {
   c.OpenUnit("sca_rel_tolerance", sca_rel_tolerance);  // eta in (0, 1), as ScaOptions
   c.Within("infeasible_margin_db", infeasible_margin_db, 0.0, 300.0, "dB");
   c.Within("infeasible_slack_m", infeasible_slack_m, 0.0, L::kMaxSeparation_m, "m");
+  c.IntWithin("horizon_slots", horizon_slots, 1, L::kMaxHorizonSlots);
   if (c.ok() && (uav1_start_m - uav2_start_m).norm() < min_separation_m) {
     c.Fail("uav1_start_m", Cat({"(", Fmt(uav1_start_m.x()), ", ", Fmt(uav1_start_m.y()), ")"}),
            Cat({"must be at least min_separation_m = ", Fmt(min_separation_m), " m from uav2_start_m"}));

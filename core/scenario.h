@@ -90,6 +90,7 @@ struct ScenarioLimits {
   static constexpr double kMinStepTol_m = 1e-15, kMaxStepTol_m = 1e3;  // IEKF step tolerance [m]
   static constexpr int kMaxIterations = 10000;      // IEKF and SCA caps
   static constexpr double kMaxPsi = 1e3;            // psi
+  static constexpr int kMaxHorizonSlots = 20;       // K of `lookahead` (4K variables)
 };
 
 struct Scenario {
@@ -174,6 +175,12 @@ struct Scenario {
   // distance_slack: how far beyond the least-violation distance UAV-1 may
   // go [m], in [0, d_max = 1e6].
   double infeasible_slack_m = 10.0;
+
+  // --- Planning ahead (SPEC section 6, "lookahead"; beyond the letter) ---
+  // K, the slots the `lookahead` planners plan at once (q[n..n+K-1], only
+  // q[n] flown), in [1, kMaxHorizonSlots]; 1 is the greedy maneuverable or
+  // semi-dynamic planner with objective pcrb. 5: chosen.
+  int horizon_slots = 5;
 
   // Returns true when the scenario can be simulated: every field within its
   // ScenarioLimits range. Otherwise, when why is not null, sets it to one line

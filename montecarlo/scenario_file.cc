@@ -97,6 +97,7 @@ const std::vector<Field>& Fields() {
                    "\"least_violation\", \"relaxed_threshold\", \"nominal\" or \"distance_slack\""),
       BISAC_REAL(infeasible_margin_db, "a number in [0, 300] [dB]"),
       BISAC_REAL(infeasible_slack_m, "a number in [0, 1e6] [m]"),
+      BISAC_INT(horizon_slots, "an integer in [1, 20]"),
   };
   return fields;
 }

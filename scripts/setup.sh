@@ -17,7 +17,7 @@ PACKAGES=(
   nlohmann-json3-dev       # nlohmann-json: JSON output
   python3-matplotlib       # figures under results/ (Debian's python3)
   python3-scipy            # exact chi-square quantiles of the NEES band (results/plot_consistency.py)
-  libnlopt-cxx-dev         # NLopt SLSQP: a peer in bench/
+  libnlopt-cxx-dev         # NLopt SLSQP: the lookahead planner (core/) and a peer in bench/
   python3-cvxopt           # cvxopt: the letter's conic route, a peer in bench/
   libopenmpi-dev openmpi-bin  # Open MPI: `bisac run --mpi` (BISAC_WITH_MPI, issue 7)
   pybind11-dev python3-dev  # the Python module `bisac` (python/, issue 14)

@@ -195,3 +195,8 @@ bisac_add_test(sca_surrogate_test)
 bisac_add_test(slot_problem_test)
 # The basin check's screen against the brute-force reference (issue 11).
 bisac_add_test(sca_starts_test)
+
+# The receding-horizon planner (SPEC section 6, "lookahead").
+bisac_add_test(horizon_covariance_test)
+bisac_add_test(horizon_solver_test)
+bisac_add_test(lookahead_planner_test)
