@@ -17,6 +17,7 @@ bisac_add_benchmark(model_benchmark)
 bisac_add_benchmark(sca_benchmark)
 bisac_add_benchmark(episode_benchmark)
 bisac_add_benchmark(montecarlo_benchmark)
+bisac_add_benchmark(lookahead_benchmark)  # the receding-horizon slot beside the greedy one
 
 # NLopt (SLSQP, found at the top level: the lookahead planner's solver) is a peer here.
 add_executable(peer_comparison peer_comparison.cc slsqp_peer.cc)

@@ -104,6 +104,19 @@ std::pair<int, int> Certify(int horizons, bool both, std::uint64_t seed) {
     EXPECT_LE(Violation(r.problem, r.plan), 1e-9) << "horizon " << h;
     const HorizonCovariance cov(s, PredictPositions(s, c.x_pred, s.horizon_slots), c.m_pred);
     EXPECT_NEAR(cov.Objective(r.plan), r.objective_m2, 1e-12 * r.objective_m2);
+    // A check that shares no code with the solver: no feasible random
+    // perturbation (every coordinate moved by N(0, (1e-3 L)^2)) of the plan
+    // lowers the objective by more than 1e-6 of it.
+    std::normal_distribution<double> jitter(0.0, 1e-3 * r.problem.max_step_m);
+    for (int t = 0; t < 200; ++t) {
+      std::vector<UavPair> q = r.plan;
+      for (UavPair& p : q) {
+        p.q1 += Vec2(jitter(rng), jitter(rng));
+        if (both) p.q2 += Vec2(jitter(rng), jitter(rng));
+      }
+      if (Violation(r.problem, q) > 0.0) continue;
+      EXPECT_GE(cov.Objective(q), r.objective_m2 * (1.0 - 1e-6)) << "horizon " << h;
+    }
     std::vector<std::vector<UavPair>> starts;
     for (int i = 0; i < kStarts; ++i) starts.push_back(RandomStart(r.problem, &rng));
     HorizonSolverOptions ref;

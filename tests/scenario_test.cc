@@ -195,6 +195,7 @@ TEST(ScenarioValid, EveryBoundedFieldAcceptsItsEndpointsAndRejectsBeyond) {
       {"num_rx_antennas", &Scenario::num_rx_antennas, 1, L::kMaxAntennas},
       {"iekf_iterations", &Scenario::iekf_iterations, 1, L::kMaxIterations},
       {"sca_max_iterations", &Scenario::sca_max_iterations, 1, L::kMaxIterations},
+      {"horizon_slots", &Scenario::horizon_slots, 1, L::kMaxHorizonSlots},
   };
   for (const IntCase& c : ints) {
     for (const int ok : {c.lo, c.hi}) {
