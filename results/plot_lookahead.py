@@ -136,7 +136,8 @@ def main():
         ax.set_xlabel("horizon K [slots]")
         ax.set_title(f"γc = {g} dB")
     axes[0][0].set_ylabel("position RMSE [m]")
-    axes[0][0].legend(frameon=False, title="dotted: greedy (crb)")
+    axes[0][0].legend(frameon=False, title="dotted: greedy (crb)", loc="lower right",
+                      bbox_to_anchor=(1.0, 0.06))
     figstyle.save(fig, "lookahead", meta, out_dir=os.path.join(a.out, "figures"),
                   title="Position RMSE against the planning horizon K")
 
