@@ -90,6 +90,7 @@ struct ScenarioLimits {
   // stay <= 5e7 (alpha = 1e-4 with kappa near -4 gave 1e17 and non-finite
   // states in tests/robustness_test.cc).
   static constexpr double kMinUkfScale = 1e-8;
+  static constexpr int kMaxHorizonSlots = 20;       // K of `lookahead` (4K variables)
 };
 
 struct Scenario {
@@ -181,6 +182,12 @@ struct Scenario {
   // distance_slack: how far beyond the least-violation distance UAV-1 may
   // go [m], in [0, d_max = 1e6].
   double infeasible_slack_m = 10.0;
+
+  // --- Planning ahead (SPEC section 6, "lookahead"; beyond the letter) ---
+  // K, the slots the `lookahead` planners plan at once (q[n..n+K-1], only
+  // q[n] flown), in [1, kMaxHorizonSlots]; 1 is the greedy maneuverable or
+  // semi-dynamic planner with objective pcrb. 5: chosen.
+  int horizon_slots = 5;
 
   // Returns true when the scenario can be simulated: every field within its
   // ScenarioLimits range. Otherwise, when why is not null, sets it to one line

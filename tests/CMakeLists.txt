@@ -261,3 +261,8 @@ if(TARGET bisac_python)
   set_tests_properties(python_report_test PROPERTIES TIMEOUT 900 ENVIRONMENT
     "PYTHONPATH=${BISAC_PYTHON_DIR};BISAC_BINARY=$<TARGET_FILE:bisac>;BISAC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# The receding-horizon planner (SPEC section 6, "lookahead").
+bisac_add_test(horizon_covariance_test)
+bisac_add_test(horizon_solver_test)
+bisac_add_test(lookahead_planner_test)

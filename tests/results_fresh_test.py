@@ -53,7 +53,13 @@ EXCLUDED = {
              "on 2 cores): --campaign scale/million",
     "bench": "benchmarks (machine-specific timings): bash bench/run_benchmarks.sh, "
              "bash bench/run_peers.sh",
+    "lookahead": "the receding-horizon campaign (40 trials: 18 min on 2 cores, K = 10 slots "
+                 "take 50 ms each): --campaign lookahead, then results/plot_lookahead.py",
 }
+
+# Tables and figures drawn from an EXCLUDED campaign by a script that scripts/run.sh does not
+# run (results/README.md, "Not written by the main command"): not expected from run.sh.
+EXCLUDED_OUTPUTS = ("tables/lookahead.", "figures/lookahead.")
 
 # The main command's outputs that are not campaigns (scripts/run.sh), as
 # (output under results/, bisac arguments with OUT for the output path).
@@ -194,6 +200,8 @@ def compare_outputs(tmp_results):
         elif read(a, "rb") != read(os.path.join(tmp_results, rel), "rb"):
             errors.append(f"results/{rel} is not what its script writes from the recomputed data")
     for rel in sorted(committed - fresh):
+        if rel.startswith(EXCLUDED_OUTPUTS):
+            continue
         errors.append(f"results/{rel} is committed but no script of scripts/run.sh writes it")
     return errors
 
