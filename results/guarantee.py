@@ -77,7 +77,9 @@ def main():
     within_point = sum(float(r["coverage_point"]) >= p - float(r["coverage_point_se"]) for r in t.rows)
     verdict = all_within and at_p >= 7
     out_dir = os.path.join(args.out, "tables")
-    note = "python3 results/guarantee.py --run " + args.run
+    # The run folder as results/NAME, wherever it was read from (the freshness check reads a
+    # recomputed copy elsewhere), so the table does not depend on the reader's paths.
+    note = "python3 results/guarantee.py --run results/" + os.path.basename(os.path.normpath(args.run))
     t.write(out_dir, note)
     camp = meta_c["campaign"]
     md = [f"# {t.title}", "",

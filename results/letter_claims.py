@@ -156,7 +156,9 @@ def main():
         t.add({"quantity": q, "value": repr(float(v)) if isinstance(v, float) else v,
                "unit": unit, "what": what.replace(", ", "; ")})  # Table.csv does not quote
     out_dir = os.path.join(args.out, "tables")
-    note = "python3 results/letter_claims.py --run " + args.run
+    # The run folder as results/NAME, wherever it was read from (the freshness check reads a
+    # recomputed copy elsewhere), so the table does not depend on the reader's paths.
+    note = "python3 results/letter_claims.py --run results/" + os.path.basename(os.path.normpath(args.run))
     t.write(out_dir, note)
     md = [f"# {t.title}", "", f"Written by `{note}`.", ""] + t.markdown()
     _atomic(os.path.join(out_dir, "letter_claims.md"), "\n".join(md) + "\n")

@@ -18,6 +18,7 @@
 
 #include "bisac_process.h"
 #include "checkpoint_helpers.h"
+#include "montecarlo/output_lock.h"
 #include "montecarlo/summary_writer.h"
 
 namespace bisac {
@@ -105,16 +106,23 @@ class CheckpointRefusalTest : public ::testing::Test {
 
   // `bisac run FILE ARGS --resume` is refused (exit 2) naming `what`, and
   // nothing in the folder changes.
+  // The SIGKILLed run of SetUp left its lock (DIR/bisac-run.lock, a dead pid):
+  // the refused run takes that stale lock over and releases it, so the lock is
+  // the one file that may change, and it must not be left behind.
   void ExpectRefused(const std::string& file, const std::vector<std::string>& args,
                      const std::string& what) {
-    const auto before = FolderSnapshot(out_);
+    const std::string lock = std::filesystem::path(OutputLockPath(out_)).filename().string();
+    auto before = FolderSnapshot(out_);
+    before.erase(lock);
     std::vector<std::string> cmd = {"run", file, "--out", out_, "--quiet", "--resume"};
     cmd.insert(cmd.end(), args.begin(), args.end());
     const auto r = RunBisac(cmd, dir_.path());
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_NE(r.err.find("cannot resume from " + checkpoint_), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
-    EXPECT_TRUE(FolderSnapshot(out_) == before) << "the folder changed";
+    const auto after = FolderSnapshot(out_);
+    EXPECT_EQ(after.count(lock), 0u) << "the refused run left its lock behind";
+    EXPECT_TRUE(after == before) << "the folder changed";
   }
 
   // Rewrites the checkpoint, validly (checksum and all), with its header

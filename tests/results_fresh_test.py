@@ -128,10 +128,9 @@ def campaigns():
         top = rel.split(os.sep)[0]
         if top in EXCLUDED:
             excluded.append(rel)
-        elif os.sep in rel or rel == ".":
-            raise Failure(f"results/{rel}/meta.json: a campaign must be a folder of results/ "
-                          f"(or name its top folder in EXCLUDED)")
-        else:
+        elif rel == ".":
+            raise Failure("results/meta.json: a campaign must be a folder under results/")
+        else:  # results/NAME or a group of runs, results/NAME/RUN (guarantee/point-seed101)
             found.append((rel, json.loads(read(path))))
     return found, excluded
 

@@ -20,8 +20,10 @@ without the compiled extension _bisac, which the other functions need.
                         schemes=["hold", "maneuverable"])
 
 The built-in schemes: static, semi_dynamic_f1, semi_dynamic_f2 (bisac.episode:
-"semi_dynamic" with fixed="f1" or "f2"), maneuverable, non_robust and geometric;
-bisac.schemes() lists them with every registered planner.
+"semi_dynamic" with fixed="f1" or "f2"), maneuverable, non_robust, geometric, and
+the receding-horizon lookahead, lookahead_semi_dynamic_f1 and
+lookahead_semi_dynamic_f2; bisac.schemes() lists them with every registered
+planner.
 
 Arguments are checked by the command line's checks: a bad one raises
 ValueError with the command line's message, naming the Python argument
@@ -62,6 +64,11 @@ except ImportError as _error:  # e.g. the source tree's python/: bisac.report st
 __version__ = "unknown" if isinstance(_bisac, _Missing) else _bisac.__version__
 __all__ = ["eval", "episode", "run", "build_info", "RunSummary", "register_planner", "schemes",
            "SlotContext", "report", "tracker_names", "tracker_update"]
+
+
+def __dir__():
+    """The module's names, bisac.report (imported on first use) included."""
+    return sorted(set(globals()) | {"report"})
 
 
 def __getattr__(name):
@@ -204,7 +211,8 @@ def episode(scheme, *, fixed="f1", seed=1, trial=0, gamma_c_db=None, pt_dbm=None
     """One closed-loop episode of `scheme`: {trace column: numpy array}, one
     entry per slot, the columns of `bisac episode --trace`. scheme: static,
     semi_dynamic (UAV-2 held at `fixed`, "f1" or "f2"; or semi_dynamic_f1,
-    semi_dynamic_f2), maneuverable, non_robust, geometric, or a planner
+    semi_dynamic_f2), maneuverable, non_robust, geometric, lookahead,
+    lookahead_semi_dynamic_f1, lookahead_semi_dynamic_f2, or a planner
     registered with register_planner. tracker: "ekf", "iekf", "ukf" or a
     registered tracker (default: the scenario's). The GIL is released while
     it runs (a Python planner takes it for its calls); Ctrl-C stops it at the
@@ -237,7 +245,8 @@ def run(campaign, *, trials=None, seed=None, threads=2, out=None, schemes=None, 
     timing.csv, trajectories.csv and meta.json into once the whole run has
     succeeded (default: nothing is written); schemes: a list of scheme names
     run instead of the campaign's (built-in: static, semi_dynamic_f1,
-    semi_dynamic_f2, maneuverable, non_robust, geometric; and registered
+    semi_dynamic_f2, maneuverable, non_robust, geometric, lookahead,
+    lookahead_semi_dynamic_f1, lookahead_semi_dynamic_f2; and registered
     Python planners), all on the same draws; tracker: every point's tracker
     (as `bisac run --tracker`; refused when the campaign sweeps tracker); report: then also draw
     OUT/report/ (bisac.report(out)). meta["python_planners"] says which
@@ -290,8 +299,9 @@ def register_planner(name, fn, *, robust=True, description=""):
 
 def schemes():
     """{name: description} of every scheme: the built-in ones (static,
-    semi_dynamic_f1, semi_dynamic_f2, maneuverable, non_robust, geometric),
-    then the registered planners, in registration order."""
+    semi_dynamic_f1, semi_dynamic_f2, maneuverable, non_robust, geometric,
+    lookahead, lookahead_semi_dynamic_f1, lookahead_semi_dynamic_f2), then
+    the registered planners, in registration order."""
     return {name: description for name, description, _source in _bisac.schemes()}
 
 

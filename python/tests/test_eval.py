@@ -104,11 +104,15 @@ def test_namespace_holds_only_the_api():
     public = sorted(n for n in dir(bisac) if not n.startswith("_"))
     assert public == sorted(bisac.__all__)
     assert set(bisac.__all__) == {"eval", "episode", "run", "build_info", "RunSummary",
-                                  "register_planner", "schemes", "SlotContext"}
+                                  "register_planner", "schemes", "SlotContext", "report",
+                                  "tracker_names", "tracker_update"}
 
 
 def test_docstrings_list_every_builtin_scheme():
-    assert len(bisac.schemes()) == 6  # this process registers nothing: the built-in ones
+    # This process registers nothing: the built-in ones.
+    assert list(bisac.schemes()) == ["static", "semi_dynamic_f1", "semi_dynamic_f2", "maneuverable",
+                                     "non_robust", "geometric", "lookahead",
+                                     "lookahead_semi_dynamic_f1", "lookahead_semi_dynamic_f2"]
     for name in bisac.schemes():
         for doc in (bisac.__doc__, bisac.episode.__doc__, bisac.run.__doc__, bisac.schemes.__doc__):
             assert name in doc, name
