@@ -21,7 +21,7 @@ import argparse
 import math
 import os
 
-from campaign_data import read_csv  # noqa: E402
+from campaign_data import paired_difference, read_csv, write_atomically  # noqa: E402
 import figstyle  # noqa: E402  (results/figstyle.py: IEEE sizes, PNG + PDF with metadata)
 from table import Column, Table  # noqa: E402  (Markdown, CSV and booktabs LaTeX from one table)
 
@@ -31,28 +31,9 @@ LABEL = {"lookahead": "both UAVs", "lookahead_semi_dynamic_f1": "UAV-2 at f1",
          "lookahead_semi_dynamic_f2": "UAV-2 at f2"}
 
 
-def write_atomically(path, text):
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
-    print("wrote", path)
-
-
 def per_trial(trials, scheme, gamma, k):
     return {r["trial"]: float(r["mse_pos_m2"]) for r in trials
             if r["scheme"] == scheme and r["snr_threshold_db"] == gamma and r["horizon_slots"] == k}
-
-
-def paired_difference(a, b):
-    """Mean and 95 % half-width of a[t] - b[t] over the shared trials."""
-    d = [a[t] - b[t] for t in b if t in a]
-    if len(d) < 2:
-        return float("nan"), float("nan")
-    mean = sum(d) / len(d)
-    sd = math.sqrt(sum((x - mean) ** 2 for x in d) / (len(d) - 1))
-    return mean, 1.96 * sd / math.sqrt(len(d))
 
 
 def main():

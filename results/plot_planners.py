@@ -18,23 +18,14 @@ normal interval (mean +- 1.96 sd / sqrt(trials)).
 import argparse
 import csv
 import json
-import math
 import os
 
-from campaign_data import read_csv  # noqa: E402
+import campaign_data  # noqa: E402
+from campaign_data import read_csv, write_atomically  # noqa: E402
 import figstyle  # noqa: E402  (results/figstyle.py: IEEE sizes, PNG + PDF with metadata)
 from table import Column, Table  # noqa: E402  (Markdown, CSV and booktabs LaTeX from one table)
 
 SCHEMES = ["maneuverable", "semi_dynamic_f1", "semi_dynamic_f2", "geometric"]
-
-
-def write_atomically(path, text):
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
-    print("wrote", path)
 
 
 def paired_difference(trials, a, b, gamma):
@@ -44,13 +35,7 @@ def paired_difference(trials, a, b, gamma):
     for r in trials:
         if r["snr_threshold_db"] == gamma:
             by.setdefault((r["scheme"], r["objective"]), {})[r["trial"]] = float(r["mse_pos_m2"])
-    ma, mb = by.get(a, {}), by.get(b, {})
-    d = [ma[t] - mb[t] for t in mb if t in ma]
-    if len(d) < 2:
-        return float("nan"), float("nan")
-    mean = sum(d) / len(d)
-    sd = math.sqrt(sum((x - mean) ** 2 for x in d) / (len(d) - 1))
-    return mean, 1.96 * sd / math.sqrt(len(d))
+    return campaign_data.paired_difference(by.get(a, {}), by.get(b, {}))
 
 
 def main():
