@@ -48,4 +48,6 @@ ctags -R --sort=no --excmd=number --fields=+nesK -o - \
       }
       printf "%d\t%s:%s %s %d\n", end - line + 1, file, line, name, end - line + 1
     }' |
-  sort -t$'\t' -k1,1nr -k2,2 | head -n "$count" | cut -f2-
+  sort -t$'\t' -k1,1nr -k2,2 | awk -v n="$count" 'NR <= n' | cut -f2-
+# (awk, not head: head exits after N lines and sort then dies of SIGPIPE, which pipefail
+# turns into the script's exit status 141.)
