@@ -1,10 +1,9 @@
 #include "core/planner_registry.h"
 
-#include <algorithm>
-#include <deque>
-#include <mutex>
+#include <utility>
 
 #include "core/builtin_planners.h"
+#include "core/named_registry.h"
 
 namespace bisac {
 namespace {
@@ -29,59 +28,21 @@ const std::vector<PlannerInfo>& BuiltIn() {
   return planners;
 }
 
-struct Registry {
-  std::mutex mutex;
-  // A deque: push_back keeps the addresses FindPlanner handed out valid.
-  std::deque<PlannerInfo> planners{BuiltIn().begin(), BuiltIn().end()};
-};
-
-Registry& TheRegistry() {
-  static Registry registry;  // built on first use, so static registrations may run first
+NamedRegistry<PlannerInfo>& TheRegistry() {
+  // Built on first use, so static registrations may run first.
+  static NamedRegistry<PlannerInfo> registry("planner", BuiltIn());
   return registry;
-}
-
-bool ValidName(std::string_view name) {
-  return !name.empty() && std::all_of(name.begin(), name.end(), [](char ch) {
-    return (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_';
-  });
 }
 
 }  // namespace
 
 bool RegisterPlanner(PlannerInfo info, std::string* why) {
-  auto fail = [why](std::string message) {
-    if (why != nullptr) *why = std::move(message);
-    return false;
-  };
-  if (!ValidName(info.name)) {
-    return fail("planner name '" + info.name + "': must be non-empty, of a-z, 0-9 and _");
-  }
-  if (!info.create) return fail("planner '" + info.name + "': no factory");
-  Registry& r = TheRegistry();
-  const std::lock_guard<std::mutex> lock(r.mutex);
-  for (const PlannerInfo& p : r.planners) {
-    if (p.name == info.name) return fail("planner '" + info.name + "' is already registered");
-  }
-  r.planners.push_back(std::move(info));
-  return true;
+  return TheRegistry().Register(std::move(info), why);
 }
 
-const PlannerInfo* FindPlanner(std::string_view name) {
-  Registry& r = TheRegistry();
-  const std::lock_guard<std::mutex> lock(r.mutex);
-  for (const PlannerInfo& p : r.planners) {
-    if (p.name == name) return &p;
-  }
-  return nullptr;
-}
+const PlannerInfo* FindPlanner(std::string_view name) { return TheRegistry().Find(name); }
 
-std::vector<std::string> PlannerNames() {
-  Registry& r = TheRegistry();
-  const std::lock_guard<std::mutex> lock(r.mutex);
-  std::vector<std::string> names;
-  for (const PlannerInfo& p : r.planners) names.push_back(p.name);
-  return names;
-}
+std::vector<std::string> PlannerNames() { return TheRegistry().Names(); }
 
 const std::vector<std::string>& LetterSchemeNames() {
   static const std::vector<std::string> names = {"static", "semi_dynamic_f1", "semi_dynamic_f2",
@@ -91,16 +52,7 @@ const std::vector<std::string>& LetterSchemeNames() {
 
 std::unique_ptr<Planner> CreatePlanner(std::string_view name, const Scenario& s,
                                        std::string* why) {
-  const PlannerInfo* info = FindPlanner(name);
-  if (info == nullptr) {
-    if (why != nullptr) {
-      std::string list;
-      for (const std::string& n : PlannerNames()) list += (list.empty() ? "" : ", ") + n;
-      *why = "unknown planner '" + std::string(name) + "': must be one of " + list;
-    }
-    return nullptr;
-  }
-  return info->create(s);
+  return TheRegistry().Create<Planner>(name, why, s);
 }
 
 }  // namespace bisac

@@ -1,10 +1,9 @@
 #include "core/tracker_registry.h"
 
-#include <algorithm>
-#include <deque>
-#include <mutex>
+#include <utility>
 
 #include "core/builtin_trackers.h"
+#include "core/named_registry.h"
 
 namespace bisac {
 namespace {
@@ -20,59 +19,21 @@ const std::vector<TrackerInfo>& BuiltIn() {
   return trackers;
 }
 
-struct Registry {
-  std::mutex mutex;
-  // A deque: push_back keeps the addresses FindTracker handed out valid.
-  std::deque<TrackerInfo> trackers{BuiltIn().begin(), BuiltIn().end()};
-};
-
-Registry& TheRegistry() {
-  static Registry registry;  // built on first use, so static registrations may run first
+NamedRegistry<TrackerInfo>& TheRegistry() {
+  // Built on first use, so static registrations may run first.
+  static NamedRegistry<TrackerInfo> registry("tracker", BuiltIn());
   return registry;
-}
-
-bool ValidName(std::string_view name) {
-  return !name.empty() && std::all_of(name.begin(), name.end(), [](char ch) {
-    return (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_';
-  });
 }
 
 }  // namespace
 
 bool RegisterTracker(TrackerInfo info, std::string* why) {
-  auto fail = [why](std::string message) {
-    if (why != nullptr) *why = std::move(message);
-    return false;
-  };
-  if (!ValidName(info.name)) {
-    return fail("tracker name '" + info.name + "': must be non-empty, of a-z, 0-9 and _");
-  }
-  if (!info.create) return fail("tracker '" + info.name + "': no factory");
-  Registry& r = TheRegistry();
-  const std::lock_guard<std::mutex> lock(r.mutex);
-  for (const TrackerInfo& t : r.trackers) {
-    if (t.name == info.name) return fail("tracker '" + info.name + "' is already registered");
-  }
-  r.trackers.push_back(std::move(info));
-  return true;
+  return TheRegistry().Register(std::move(info), why);
 }
 
-const TrackerInfo* FindTracker(std::string_view name) {
-  Registry& r = TheRegistry();
-  const std::lock_guard<std::mutex> lock(r.mutex);
-  for (const TrackerInfo& t : r.trackers) {
-    if (t.name == name) return &t;
-  }
-  return nullptr;
-}
+const TrackerInfo* FindTracker(std::string_view name) { return TheRegistry().Find(name); }
 
-std::vector<std::string> TrackerNames() {
-  Registry& r = TheRegistry();
-  const std::lock_guard<std::mutex> lock(r.mutex);
-  std::vector<std::string> names;
-  for (const TrackerInfo& t : r.trackers) names.push_back(t.name);
-  return names;
-}
+std::vector<std::string> TrackerNames() { return TheRegistry().Names(); }
 
 std::string TrackerNamesText() {
   const std::vector<std::string> names = TrackerNames();
@@ -86,16 +47,7 @@ std::string TrackerNamesText() {
 
 std::unique_ptr<Tracker> CreateTracker(std::string_view name, const Scenario& s,
                                        std::string* why) {
-  const TrackerInfo* info = FindTracker(name);
-  if (info == nullptr) {
-    if (why != nullptr) {
-      std::string list;
-      for (const std::string& n : TrackerNames()) list += (list.empty() ? "" : ", ") + n;
-      *why = "unknown tracker '" + std::string(name) + "': must be one of " + list;
-    }
-    return nullptr;
-  }
-  return info->create(s);
+  return TheRegistry().Create<Tracker>(name, why, s);
 }
 
 }  // namespace bisac
