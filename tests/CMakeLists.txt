@@ -150,9 +150,17 @@ bisac_add_test(geometric_planner_test)
 # docs/extending.md's example planner (examples/planner/, a project of its own against the
 # installed package: install_consumer_test builds it so), here built from the tree: its one file
 # is the planner, its registration and main. It includes <bisac/core/...> as a user does; in the
-# tree that prefix is a link to the source folder.
-file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/example_include)
-file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/example_include/bisac SYMBOLIC)
+# tree that prefix holds links to the source's core/ and montecarlo/ (the installed layout), not
+# one link to the source folder, which holds the build folder: a cycle that recursive walkers of
+# the build tree (glob's **) never leave.
+set(bisac_example_prefix ${CMAKE_CURRENT_BINARY_DIR}/example_include/bisac)
+if(IS_SYMLINK ${bisac_example_prefix})  # a build folder configured when it was that one link
+  file(REMOVE ${bisac_example_prefix})
+endif()
+file(MAKE_DIRECTORY ${bisac_example_prefix})
+foreach(dir core montecarlo)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${bisac_example_prefix}/${dir} SYMBOLIC)
+endforeach()
 add_executable(bisac_example_planner ${PROJECT_SOURCE_DIR}/examples/planner/toward_target_planner.cc)
 target_include_directories(bisac_example_planner PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/example_include)
 target_link_libraries(bisac_example_planner PRIVATE bisac::cli)
