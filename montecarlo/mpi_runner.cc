@@ -101,7 +101,7 @@ int MpiRunCommand(const CampaignSource& src, const Campaign& campaign, const Run
 
   // Rank 0 reads the checkpoint and broadcasts its bytes; every rank opens the
   // run from them (the same psi and start everywhere) and follows rank 0's
-  // verdict; only rank 0 logs and writes checkpoints (issue 15).
+  // verdict; only rank 0 logs and writes checkpoints (one writer per folder).
   if (rank != 0) options.checkpoint.log = nullptr;
   const CheckpointBytes checkpoint_bytes = BroadcastCheckpoint(options.checkpoint, rank);
   PreparedCampaign prepared;
