@@ -5,7 +5,10 @@ and BISAC_BINARY / BISAC_SOURCE_DIR naming the command line and the tree."""
 import csv
 import json
 import os
+import signal
 import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -68,3 +71,23 @@ def scenario_file(tmp_path):
         path.write_text(text)
         return str(path)
     return write
+
+
+def interrupt_python_child(code, *args, settle_s):
+    """Runs `python -c code args...`, waits for its "running" line and settle_s
+    more, sends SIGINT and returns (returncode, stdout, stderr, seconds from the
+    signal to its exit); the child is killed if it outlives the test."""
+    child = subprocess.Popen([sys.executable, "-c", code, *map(str, args)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "running"
+        time.sleep(settle_s)
+        assert child.poll() is None
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        stdout, stderr = child.communicate(timeout=60)
+        waited_s = time.monotonic() - sent
+    finally:
+        if child.poll() is None:
+            child.kill()
+    return child.returncode, stdout, stderr, waited_s

@@ -5,18 +5,13 @@ closed forms; the returned value checked; a planner's exception stops the
 run with the trial and slot added and writes nothing; 1 vs 2 threads."""
 
 import json
-import os
-import signal
-import subprocess
-import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
 
 import bisac
-from conftest import SMOKE, read_csv_columns
+from conftest import SMOKE, interrupt_python_child, read_csv_columns
 
 GAMMAS = (25, 38)  # 38 dB: slots where holding UAV-1 misses the SNR constraint
 
@@ -297,19 +292,7 @@ CHILD = textwrap.dedent("""
 
 def test_ctrl_c_interrupts_an_episode():
     # 10000 slots of 10 ms: 100 s; the episode stops at the next slot.
-    child = subprocess.Popen([sys.executable, "-c", CHILD],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        assert child.stdout.readline().strip() == "running"
-        time.sleep(0.5)
-        assert child.poll() is None
-        sent = time.monotonic()
-        child.send_signal(signal.SIGINT)
-        stdout, stderr = child.communicate(timeout=60)
-        waited_s = time.monotonic() - sent
-    finally:
-        if child.poll() is None:
-            child.kill()
-    assert child.returncode == 3, stderr
+    returncode, stdout, stderr, waited_s = interrupt_python_child(CHILD, settle_s=0.5)
+    assert returncode == 3, stderr
     assert stdout.strip() == "KeyboardInterrupt"
     assert waited_s < 5

@@ -4,17 +4,16 @@ command line's messages for bad arguments; Ctrl-C stops a run."""
 
 import json
 import os
-import signal
 import subprocess
 import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
 
 import bisac
-from conftest import SMOKE, assert_columns_equal, cli, cli_error, read_csv_columns
+from conftest import (SMOKE, assert_columns_equal, cli, cli_error, interrupt_python_child,
+                      read_csv_columns)
 
 
 def test_summary_is_the_command_lines(tmp_path):
@@ -89,20 +88,9 @@ def test_ctrl_c_interrupts_a_run(tmp_path):
     campaign.write_text('trials = 1000000\npsi = 3e-7\nschemes = ["maneuverable"]\n'
                         "[scenario]\nnum_slots = 10\n")
     out = tmp_path / "out"
-    child = subprocess.Popen([sys.executable, "-c", CHILD, str(campaign), str(out)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        assert child.stdout.readline().strip() == "running"
-        time.sleep(1.0)  # well inside bisac.run
-        assert child.poll() is None
-        sent = time.monotonic()
-        child.send_signal(signal.SIGINT)
-        stdout, stderr = child.communicate(timeout=60)
-        waited_s = time.monotonic() - sent
-    finally:
-        if child.poll() is None:
-            child.kill()
-    assert child.returncode == 3, stderr
+    returncode, stdout, stderr, waited_s = interrupt_python_child(
+        CHILD, campaign, out, settle_s=1.0)  # 1 s: well inside bisac.run
+    assert returncode == 3, stderr
     assert stdout.strip() == "KeyboardInterrupt"
     assert waited_s < 10
     assert not out.exists()  # an interrupted run writes nothing
